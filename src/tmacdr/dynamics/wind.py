@@ -1,7 +1,9 @@
-"""The wind interpolant of the kernels: multilinear on a (t, h, lat, lon) grid, compiled.
+"""The weather interpolants of the kernels: multilinear on a (t, h, lat, lon) grid, compiled.
 
-The grid comes packed by ``weather.WindGrid.packed``: ``axes`` = [nt, nh, nlat, nlon,
-t..., h..., lat..., lon...] and ``vals`` of shape (nt, nh, nlat, nlon, 2). Outside an
+The grid comes packed by ``weather.Weather.packed``: ``axes`` = [nt, nh, nlat, nlon,
+t..., h..., lat..., lon...] and ``vals`` of shape (nt, nh, nlat, nlon, 2 or 3) holding
+the wind (u, v) [m/s] and, as a third component when the weather has one, a field of ISA
+temperature deviation [K] (added to the constant deviation of the phase rows). Outside an
 axis the value at its nearest edge is used; an axis of one node is constant.
 """
 
@@ -30,6 +32,60 @@ def _bracket(axes, start: int, n: int, x: float):
             hi = mid
     x0 = axes[start + lo]
     return lo, (x - x0) / (axes[start + lo + 1] - x0)
+
+
+@hot_kernel
+def _bracket_slope(axes, start: int, n: int, x: float):
+    """_bracket and 1/(x_{i+1} - x_i): the weight's derivative, 0 where the value is
+    held constant (an axis of one node, or x beyond an edge)."""
+    i, w = _bracket(axes, start, n, x)
+    if n == 1 or x <= axes[start] or x >= axes[start + n - 1]:
+        return i, w, 0.0
+    return i, w, 1.0 / (axes[start + i + 1] - axes[start + i])
+
+
+@hot_kernel
+def temperature_at_jit(axes: np.ndarray, vals: np.ndarray, t: float, h: float, lat: float,
+                       lon: float) -> tuple[float, float, float, float, float]:
+    """The temperature-deviation field (the third component of ``vals``) at time t [s],
+    pressure altitude h [m], lat, lon [rad], and its partial derivatives:
+    (dT [K], ddT/dt [K/s], ddT/dh [K/m], ddT/dlat, ddT/dlon [K/rad]); zeros if the grid
+    has no such field. Multilinear, so the derivatives are those of the interpolant
+    (piecewise constant along each axis)."""
+    if vals.shape[4] < 3:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    nt = int(axes[0])
+    nh = int(axes[1])
+    nla = int(axes[2])
+    nlo = int(axes[3])
+    it, wt, st = _bracket_slope(axes, 4, nt, t)
+    ih, wh, sh = _bracket_slope(axes, 4 + nt, nh, h)
+    ila, wla, sla = _bracket_slope(axes, 4 + nt + nh, nla, lat)
+    ilo, wlo, slo = _bracket_slope(axes, 4 + nt + nh + nla, nlo, lon)
+    f = 0.0
+    ft = 0.0
+    fh = 0.0
+    fla = 0.0
+    flo = 0.0
+    for a in range(2 if nt > 1 else 1):
+        ea = wt if a == 1 else 1.0 - wt
+        da = st if a == 1 else -st
+        for b in range(2 if nh > 1 else 1):
+            eb = wh if b == 1 else 1.0 - wh
+            db = sh if b == 1 else -sh
+            for c in range(2 if nla > 1 else 1):
+                ec = wla if c == 1 else 1.0 - wla
+                dc = sla if c == 1 else -sla
+                for d in range(2 if nlo > 1 else 1):
+                    ed = wlo if d == 1 else 1.0 - wlo
+                    dd = slo if d == 1 else -slo
+                    x = vals[it + a, ih + b, ila + c, ilo + d, 2]
+                    f += ea * eb * ec * ed * x
+                    ft += da * eb * ec * ed * x
+                    fh += ea * db * ec * ed * x
+                    fla += ea * eb * dc * ed * x
+                    flo += ea * eb * ec * dd * x
+    return f, ft, fh, fla, flo
 
 
 @hot_kernel
@@ -69,3 +125,15 @@ def wind_at_points(axes: np.ndarray, vals: np.ndarray, t: np.ndarray, h: np.ndar
     for i in range(n):
         u[i], v[i] = wind_at_jit(axes, vals, t[i], h[i], lat[i], lon[i])
     return u, v
+
+
+@njit(cache=True)
+def temperature_at_points(axes: np.ndarray, vals: np.ndarray, t: np.ndarray, h: np.ndarray,
+                          lat: np.ndarray, lon: np.ndarray) -> np.ndarray:
+    """The temperature-deviation field [K] at arrays of points (temperature_at_jit at each;
+    zeros if the grid has none)."""
+    n = t.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = temperature_at_jit(axes, vals, t[i], h[i], lat[i], lon[i])[0]
+    return out

@@ -1,10 +1,11 @@
 """The atmosphere as an input: wind and ISA temperature deviation for the predictor.
 
 One ``Weather`` value travels with a prediction (``predict(intent, weather=...)``): a wind
-model and the ISA temperature deviation ``isa_deviation_k`` (BADA 3's Delta T: the
+model, the ISA temperature deviation ``isa_deviation_k`` (BADA 3's Delta T: the
 temperature at a pressure altitude is T_ISA(Hp) + Delta T, the pressure is ISA's; the
-predictor's altitudes, the flight levels and the wind grids' altitude axes are pressure
-altitudes, the runway elevation is geometric: see ``atmosphere``).
+predictor's altitudes, the flight levels and the grids' altitude axes are pressure
+altitudes, the runway elevation is geometric: see ``atmosphere``), and optionally a
+deviation field ``temperature`` that is ADDED to that constant.
 
 Wind models (all frozen values, SI: m/s towards east ``u`` and north ``v``, pressure
 altitude [m] as in the predictor's state, rad, s from the scenario start):
@@ -14,14 +15,25 @@ altitude [m] as in the predictor's state, rad, s from the scenario start):
   latitude and longitude, constant beyond its edges; ``WindGrid.from_dataset`` reads
   ERA5/GFS-style data with xarray (``read_wind`` opens a NetCDF or GRIB file).
 
-Every model becomes a ``WindGrid`` for the compiled kernels (``to_grid``), so a constant
-and a profile are the one- and few-node special cases of the grid and the kernels have
-one interpolant. Zero wind (``Weather()``) is the still-air predictor exactly.
+Temperature-deviation fields [K] (``TemperatureModel``), on the same axes:
+- ``TemperatureProfile(h, dt)``: by pressure altitude, linear between, constant beyond;
+- ``TemperatureGrid(t, h, lat, lon, dt)``: gridded, as ``WindGrid``;
+  ``TemperatureGrid.from_dataset`` converts a dataset's air temperature T on pressure
+  levels p to dT = T - T_ISA(Hp(p)) (``read_temperature``; ``read_weather`` takes the
+  wind and the temperature from one ERA5-style file).
+
+Every model becomes a grid for the compiled kernels (``to_grid``), so a constant and a
+profile are the one- and few-node special cases of the grid and the kernels have one
+interpolant. ``Weather.packed`` gives the kernels' array: None in still air without a
+field (the original path), the wind's (u, v) grid unchanged without a field, else
+(u, v, dT field) on the union of both grids' axes. Zero wind and no field (``Weather()``)
+is the still-air predictor exactly.
 
 Perturbing (Monte Carlo, forecast errors): ``weather.plus_wind(du, dv)`` adds a constant
 error; ``weather.plus_wind_grid(grid)`` adds a random field given on its own grid (built
 with ``WindGrid(...)`` from arrays, e.g. a smooth random field on a coarse lat/lon/level
-grid); ``dataclasses.replace(weather, isa_deviation_k=...)`` changes the temperature.
+grid); ``weather.plus_temperature_grid(grid)`` adds a deviation field likewise;
+``dataclasses.replace(weather, isa_deviation_k=...)`` changes the constant deviation.
 Each returns a new value; none changes the original.
 """
 
@@ -38,13 +50,39 @@ from numpy.typing import ArrayLike
 from .errors import UserError
 
 
-def _axis(values, name: str) -> np.ndarray:
+def _axis(values: ArrayLike, name: str, kind: str = "wind") -> np.ndarray:
     a = np.atleast_1d(np.asarray(values, dtype=float))
     if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)):
-        raise UserError(f"wind: the {name} axis must be a non-empty list of finite numbers")
+        raise UserError(f"{kind}: the {name} axis must be a non-empty list of finite numbers")
     if a.size > 1 and not np.all(np.diff(a) > 0.0):
-        raise UserError(f"wind: the {name} axis must be strictly increasing")
+        raise UserError(f"{kind}: the {name} axis must be strictly increasing")
     return a
+
+
+def _axes(t_s: ArrayLike, h_m: ArrayLike, lat: ArrayLike, lon: ArrayLike,
+          kind: str) -> list[np.ndarray]:
+    return [_axis(a, n, kind) for a, n in ((t_s, "time"), (h_m, "altitude"),
+                                           (lat, "latitude"), (lon, "longitude"))]
+
+
+def _union_axis(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The nodes of both axes; an axis of one node is constant along it and adds none."""
+    if a.size == 1:
+        return b
+    if b.size == 1:
+        return a
+    return np.union1d(a, b)
+
+
+def _pack_axes(axes: list[np.ndarray]) -> np.ndarray:
+    """[nt, nh, nlat, nlon, t..., h..., lat..., lon...]: the kernels' axes layout."""
+    return np.concatenate([np.array([a.size for a in axes], dtype=float), *axes])
+
+
+def _flat_points(t_s: ArrayLike, h_m: ArrayLike, lat: ArrayLike, lon: ArrayLike
+                 ) -> tuple[tuple[int, ...], list[np.ndarray]]:
+    arrs = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (t_s, h_m, lat, lon)))
+    return arrs[0].shape, [np.ascontiguousarray(a).ravel() for a in arrs]
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,8 +98,7 @@ class WindGrid:
     v: np.ndarray
 
     def __post_init__(self) -> None:
-        axes = [_axis(a, n) for a, n in ((self.t_s, "time"), (self.h_m, "altitude"),
-                                          (self.lat, "latitude"), (self.lon, "longitude"))]
+        axes = _axes(self.t_s, self.h_m, self.lat, self.lon, "wind")
         shape = tuple(a.size for a in axes)
         comps = []
         for name in ("u", "v"):
@@ -119,51 +156,12 @@ class WindGrid:
         (or ``u_component_of_wind``/``v_component_of_wind``, ``ugrd``/``vgrd``) in m/s,
         pressure levels in hPa (``level``, ``pressure_level``, ``isobaricInhPa``, ``lev``,
         ``plev`` [Pa if above 2000]), ``latitude``/``lat``, ``longitude``/``lon`` [deg], and
-        optionally ``time``/``valid_time`` (seconds from ``epoch`` are the scenario's)."""
-        from .atmosphere import pressure_to_altitude
+        optionally ``time``/``valid_time`` (seconds from ``epoch`` are the scenario's):
+        ``weather_dataset.read_wind_fields``."""
+        from .weather_dataset import read_wind_fields
 
-        def pick(names, what):
-            for n in names:
-                if n in ds.variables:
-                    return n
-            raise UserError(f"wind: no {what} in the dataset (looked for {', '.join(names)})")
-
-        un = pick(("u", "u_component_of_wind", "ugrd", "UGRD", "U"), "eastward wind")
-        vn = pick(("v", "v_component_of_wind", "vgrd", "VGRD", "V"), "northward wind")
-        lev = pick(("level", "pressure_level", "isobaricInhPa", "lev", "plev"),
-                   "pressure level")
-        latn = pick(("latitude", "lat"), "latitude")
-        lonn = pick(("longitude", "lon"), "longitude")
-        tn = next((n for n in ("time", "valid_time") if n in ds.variables
-                   and ds[n].size > 0), None)
-        dims = [d for d in (tn, lev, latn, lonn) if d is not None]
-        u = ds[un]
-        v = ds[vn]
-        extra = [d for d in u.dims if d not in dims]
-        for d in extra:   # e.g. a single-member 'number' or 'step' dimension
-            if u.sizes[d] != 1:
-                raise UserError(f"wind: dimension '{d}' has {u.sizes[d]} entries: select one")
-            u = u.isel({d: 0})
-            v = v.isel({d: 0})
-        u = u.transpose(*[d for d in dims if d in u.dims])
-        v = v.transpose(*[d for d in dims if d in v.dims])
-        lev_vals = np.atleast_1d(np.asarray(ds[lev].values, dtype=float))
-        p_pa = lev_vals if np.nanmax(lev_vals) > 2000.0 else lev_vals * 100.0
-        h = np.asarray(pressure_to_altitude(p_pa), dtype=float)
-        lat = np.radians(np.atleast_1d(np.asarray(ds[latn].values, dtype=float)))
-        lon = np.radians(np.atleast_1d(np.asarray(ds[lonn].values, dtype=float)))
-        lon = np.remainder(lon + math.pi, 2.0 * math.pi) - math.pi
-        if tn is not None and tn in u.dims:
-            times = np.atleast_1d(ds[tn].values).astype("datetime64[ns]")
-            t = (times - np.datetime64(epoch.rstrip("Z"), "ns")) / np.timedelta64(1, "s")
-            t = np.asarray(t, dtype=float)
-        else:
-            t = np.zeros(1)
-        uu = np.asarray(u.values, dtype=float).reshape(t.size, h.size, lat.size, lon.size)
-        vv = np.asarray(v.values, dtype=float).reshape(t.size, h.size, lat.size, lon.size)
-        order = [np.argsort(a, kind="stable") for a in (t, h, lat, lon)]
-        ix = np.ix_(*order)
-        return cls(t[order[0]], h[order[1]], lat[order[2]], lon[order[3]], uu[ix], vv[ix])
+        f = read_wind_fields(ds, epoch)
+        return cls(f.t_s, f.h_m, f.lat, f.lon, f.values["u"], f.values["v"])
 
 
 @dataclass(frozen=True)
@@ -205,14 +203,107 @@ WindModel = ConstantWind | WindProfile | WindGrid
 
 
 @dataclass(frozen=True, eq=False)
+class TemperatureGrid:
+    """A field of ISA temperature deviation ``dt_k`` [K] of shape (nt, nh, nlat, nlon) on
+    a (time, altitude, latitude, longitude) grid; axes in s, m (pressure altitude), rad,
+    rad. Multilinear between nodes, constant beyond the edges (as ``WindGrid``)."""
+
+    t_s: np.ndarray
+    h_m: np.ndarray
+    lat: np.ndarray
+    lon: np.ndarray
+    dt_k: np.ndarray
+
+    def __post_init__(self) -> None:
+        axes = _axes(self.t_s, self.h_m, self.lat, self.lon, "temperature")
+        shape = tuple(a.size for a in axes)
+        d = np.asarray(self.dt_k, dtype=float)
+        if d.shape != shape:
+            raise UserError(f"temperature: dt_k has shape {d.shape}, the axes need {shape}")
+        if not np.all(np.isfinite(d)):
+            raise UserError("temperature: dt_k has missing or infinite values")
+        for name, a in zip(("t_s", "h_m", "lat", "lon"), axes):
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "dt_k", d)
+
+    def to_grid(self) -> TemperatureGrid:
+        return self
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray]:
+        """(axes, values) in the kernels' layout, values (nt, nh, nlat, nlon, 3) holding
+        (0, 0, dT): the field in still air."""
+        zero = np.zeros_like(self.dt_k)
+        return (_pack_axes([self.t_s, self.h_m, self.lat, self.lon]),
+                np.ascontiguousarray(np.stack([zero, zero, self.dt_k], axis=-1)))
+
+    def at(self, t_s: ArrayLike, h_m: ArrayLike, lat: ArrayLike, lon: ArrayLike
+           ) -> np.ndarray:
+        """The deviation [K] interpolated at points (broadcast arrays; s, m, rad)."""
+        from .dynamics.wind import temperature_at_points
+
+        shape, pts = _flat_points(t_s, h_m, lat, lon)
+        return temperature_at_points(*self.packed(), *pts).reshape(shape)
+
+    def plus(self, other: TemperatureGrid) -> TemperatureGrid:
+        """The sum of two fields on the union grid of their axes (each interpolated)."""
+        axes = [_union_axis(a, b) for a, b in ((self.t_s, other.t_s), (self.h_m, other.h_m),
+                                               (self.lat, other.lat), (self.lon, other.lon))]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        return TemperatureGrid(axes[0], axes[1], axes[2], axes[3],
+                               self.at(*mesh) + other.at(*mesh))
+
+    @classmethod
+    def from_dataset(cls, ds: Any, epoch: str = "2011-01-01T00:00:00Z") -> TemperatureGrid:
+        """The deviation field of an xarray Dataset's air temperature [K] on pressure
+        levels, ERA5/GFS-style names (``t``, ``temperature``, ``tmp``, ``TMP``, ``T``,
+        ``air_temperature``; the coordinates as ``WindGrid.from_dataset``): at each level
+        of pressure p, dT = T - T_ISA(Hp(p)) (``weather_dataset.read_temperature_fields``)."""
+        from .weather_dataset import read_temperature_fields
+
+        f = read_temperature_fields(ds, epoch)
+        return cls(f.t_s, f.h_m, f.lat, f.lon, f.values["dt_k"])
+
+
+@dataclass(frozen=True, eq=False)
+class TemperatureProfile:
+    """ISA deviation ``dt_k`` [K] by pressure altitude ``h_m`` [m]: linear between
+    levels, constant beyond them."""
+
+    h_m: tuple[float, ...]
+    dt_k: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.h_m) != len(self.dt_k):
+            raise UserError(f"temperature: the profile has {len(self.h_m)} altitudes and "
+                            f"{len(self.dt_k)} deviations; give one deviation per altitude")
+        self.to_grid()          # checks the levels (increasing, finite)
+
+    def to_grid(self) -> TemperatureGrid:
+        zero = np.zeros(1)
+        return TemperatureGrid(zero, np.asarray(self.h_m, dtype=float), zero, zero,
+                               np.asarray(self.dt_k, dtype=float).reshape(1, -1, 1, 1))
+
+
+TemperatureModel = TemperatureProfile | TemperatureGrid
+
+CHECKED_CEILING_M = 20000.0
+"""The deviation is range-checked on the levels up to this pressure altitude (the top of
+``atmosphere``'s ISA); reanalysis levels above it (ERA5's reach 1 hPa) may deviate more."""
+
+
+@dataclass(frozen=True, eq=False)
 class Weather:
-    """The atmosphere a prediction flies in: a wind model and the ISA deviation [K]."""
+    """The atmosphere a prediction flies in: a wind model, the ISA deviation [K], and a
+    deviation field ``temperature`` ADDED to that constant (None: the constant alone)."""
 
     wind: WindModel = field(default_factory=ConstantWind)
     isa_deviation_k: float = 0.0
+    temperature: TemperatureModel | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "isa_deviation_k", isa_deviation(self.isa_deviation_k))
+        if self.temperature is not None:
+            _check_total_deviation(self.isa_deviation_k, self.temperature.to_grid())
 
     @property
     def is_calm(self) -> bool:
@@ -220,14 +311,48 @@ class Weather:
         return self.wind.to_grid().is_calm
 
     @property
+    def has_temperature_field(self) -> bool:
+        """A deviation field is given and it is not zero everywhere."""
+        return self.temperature is not None and bool(np.any(self.temperature.to_grid().dt_k))
+
+    @property
     def is_standard(self) -> bool:
         """Still air in ISA: the predictor's original model, bit for bit."""
-        return self.is_calm and self.isa_deviation_k == 0.0
+        return self.is_calm and self.isa_deviation_k == 0.0 and not self.has_temperature_field
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The grid the kernels interpolate (``dynamics.wind``): None in still air without
+        a field; the wind's ``WindGrid.packed`` (u, v) unchanged when there is no field;
+        else (u, v, dT field) on the union of the wind's and the field's axes, each
+        interpolated there (exact: multilinear on a refinement of its own grid)."""
+        has_field = self.has_temperature_field
+        wind = self.wind.to_grid()
+        if not has_field:
+            return None if wind.is_calm else wind.packed()
+        assert self.temperature is not None
+        temp = self.temperature.to_grid()
+        if wind.is_calm:
+            return temp.packed()
+        axes = [_union_axis(a, b) for a, b in ((wind.t_s, temp.t_s), (wind.h_m, temp.h_m),
+                                               (wind.lat, temp.lat), (wind.lon, temp.lon))]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        u, v = wind.at(*mesh)
+        return _pack_axes(axes), np.ascontiguousarray(np.stack([u, v, temp.at(*mesh)],
+                                                               axis=-1))
 
     def wind_at(self, t_s: ArrayLike, h_m: ArrayLike, lat: ArrayLike, lon: ArrayLike
                 ) -> tuple[np.ndarray, np.ndarray]:
         """(u, v) [m/s] at points (broadcast arrays; rad, m, s)."""
         return self.wind.to_grid().at(t_s, h_m, lat, lon)
+
+    def deviation_at(self, t_s: ArrayLike, h_m: ArrayLike, lat: ArrayLike, lon: ArrayLike
+                     ) -> np.ndarray:
+        """The ISA deviation dT [K] at points (broadcast arrays; s, m pressure altitude,
+        rad, rad): ``isa_deviation_k`` plus the field."""
+        if self.temperature is None:
+            shape = np.broadcast_shapes(*(np.shape(x) for x in (t_s, h_m, lat, lon)))
+            return np.full(shape, self.isa_deviation_k)
+        return self.isa_deviation_k + self.temperature.to_grid().at(t_s, h_m, lat, lon)
 
     def plus_wind(self, du_mps: float, dv_mps: float) -> Weather:
         """The same weather with a constant (u, v) error added to the wind."""
@@ -238,6 +363,27 @@ class Weather:
     def plus_wind_grid(self, error: WindGrid) -> Weather:
         """The same weather with a gridded wind error added (on the union grid)."""
         return replace(self, wind=self.wind.to_grid().plus(error))
+
+    def plus_temperature_grid(self, error: TemperatureGrid) -> Weather:
+        """The same weather with a gridded deviation error added to the field (on the
+        union grid; the error is the field if there was none)."""
+        base = self.temperature
+        return replace(self, temperature=error if base is None else base.to_grid().plus(error))
+
+
+def _check_total_deviation(constant_k: float, grid: TemperatureGrid) -> None:
+    """The constant plus the field within [-40, 40] K (``isa_deviation``) on the levels
+    up to ``CHECKED_CEILING_M`` (the lowest level if none is that low)."""
+    low = grid.h_m <= CHECKED_CEILING_M
+    if not np.any(low):
+        low = grid.h_m == grid.h_m[0]
+    d = grid.dt_k[:, low]
+    for v in (constant_k + float(d.min()), constant_k + float(d.max())):
+        if not abs(v) <= 40.0:
+            raise UserError(f"temperature: the deviation reaches {v:+.1f} K (constant "
+                            f"{constant_k:+g} K plus the field) below {CHECKED_CEILING_M:.0f} "
+                            "m; BADA 3's non-standard atmosphere is used within [-40, 40] K: "
+                            "crop the field's region or levels, or check its units")
 
 
 def isa_deviation(value: float, field: str = "isa_deviation_k") -> float:
@@ -256,16 +402,58 @@ STANDARD = Weather()
 """Still air, ISA: what ``predict`` flies in when no weather is given."""
 
 
-def read_wind(path: str | Path, epoch: str = "2011-01-01T00:00:00Z") -> WindGrid:
-    """A gridded wind read from a NetCDF (``.nc``) or GRIB (``.grib``, ``.grb2``) file."""
+def _open(path: str | Path, what: str) -> Any:
+    """The loaded xarray Dataset of a NetCDF (``.nc``) or GRIB (``.grib``, ``.grb2``) file."""
     import xarray as xr
 
     path = Path(path)
     if not path.is_file():
-        raise UserError(f"{path}: wind file not found")
+        raise UserError(f"{path}: {what} file not found")
     engine = "cfgrib" if path.suffix.lower() in (".grib", ".grb", ".grib2", ".grb2") else None
     try:
         with xr.open_dataset(path, engine=engine) as ds:
-            return WindGrid.from_dataset(ds.load(), epoch=epoch)
+            return ds.load()
     except (OSError, ValueError) as exc:
-        raise UserError(f"{path}: cannot read the wind field ({exc})") from None
+        raise UserError(f"{path}: cannot read the {what} field ({exc})") from None
+
+
+def _from_file(path: str | Path, what: str, read: Any) -> Any:
+    ds = _open(path, what)
+    try:
+        return read(ds)
+    except UserError as exc:
+        raise UserError(f"{path}: {exc}") from None
+    except (KeyError, ValueError) as exc:
+        raise UserError(f"{path}: cannot read the {what} field ({exc})") from None
+
+
+def read_wind(path: str | Path, epoch: str = "2011-01-01T00:00:00Z") -> WindGrid:
+    """A gridded wind read from a NetCDF (``.nc``) or GRIB (``.grib``, ``.grb2``) file."""
+    return _from_file(path, "wind", lambda ds: WindGrid.from_dataset(ds, epoch=epoch))
+
+
+def read_temperature(path: str | Path, epoch: str = "2011-01-01T00:00:00Z"
+                     ) -> TemperatureGrid:
+    """A deviation field from a NetCDF or GRIB file's air temperature on pressure levels
+    (``TemperatureGrid.from_dataset``)."""
+    return _from_file(path, "temperature",
+                      lambda ds: TemperatureGrid.from_dataset(ds, epoch=epoch))
+
+
+def read_weather(path: str | Path, epoch: str = "2011-01-01T00:00:00Z") -> Weather:
+    """The wind and/or the temperature-deviation field of one NetCDF or GRIB file (ERA5
+    pressure-level files carry ``u``, ``v`` and ``t`` together): the wind if the file has
+    both components, the field if it has an air temperature; at least one of them."""
+    from .weather_dataset import TEMPERATURE_NAMES, WIND_U_NAMES, WIND_V_NAMES, find_variable
+
+    def read(ds: Any) -> Weather:
+        has_wind = all(find_variable(ds, n) for n in (WIND_U_NAMES, WIND_V_NAMES))
+        has_temp = find_variable(ds, TEMPERATURE_NAMES) is not None
+        if not (has_wind or has_temp):
+            raise UserError("weather: neither wind (u, v) nor air temperature (t) in the "
+                            "file; give ERA5/GFS-style variables on pressure levels")
+        wind: WindModel = WindGrid.from_dataset(ds, epoch) if has_wind else ConstantWind()
+        temp = TemperatureGrid.from_dataset(ds, epoch) if has_temp else None
+        return Weather(wind, temperature=temp)
+
+    return _from_file(path, "weather", read)

@@ -1,0 +1,127 @@
+"""Gridded weather from an xarray Dataset with ERA5/GFS-style names, as SI arrays.
+
+The coordinates every field shares: pressure levels in hPa (``level``, ``pressure_level``,
+``isobaricInhPa``, ``lev``, ``plev``; read as Pa if above 2000) become pressure altitudes
+[m] (``atmosphere.pressure_to_altitude``), ``latitude``/``lat`` and ``longitude``/``lon``
+[deg] become rad (longitudes wrapped to [-pi, pi)), an optional ``time``/``valid_time``
+becomes seconds from the scenario's ``epoch``. Each axis comes out increasing, the
+variables reordered to (time, altitude, latitude, longitude). ``weather.WindGrid`` and
+``weather.TemperatureGrid`` build their values from these arrays.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import UserError
+
+WIND_U_NAMES = ("u", "u_component_of_wind", "ugrd", "UGRD", "U")
+WIND_V_NAMES = ("v", "v_component_of_wind", "vgrd", "VGRD", "V")
+TEMPERATURE_NAMES = ("t", "temperature", "tmp", "TMP", "T", "air_temperature")
+LEVEL_NAMES = ("level", "pressure_level", "isobaricInhPa", "lev", "plev")
+_CELSIUS = ("c", "degc", "deg_c", "celsius", "degrees_celsius", "°c")
+
+
+@dataclass(frozen=True, eq=False)
+class Fields:
+    """Variables of a dataset on its (t [s], h [m], lat [rad], lon [rad]) axes, each
+    increasing; ``values[name]`` of shape (nt, nh, nlat, nlon)."""
+
+    t_s: np.ndarray
+    h_m: np.ndarray
+    lat: np.ndarray
+    lon: np.ndarray
+    values: dict[str, np.ndarray]
+
+
+def find_variable(ds: Any, names: tuple[str, ...]) -> str | None:
+    """The first of ``names`` that is a variable of the dataset, or None."""
+    return next((n for n in names if n in ds.variables), None)
+
+
+def _pick(ds: Any, names: tuple[str, ...], what: str, kind: str) -> str:
+    n = find_variable(ds, names)
+    if n is None:
+        raise UserError(f"{kind}: no {what} in the dataset (looked for {', '.join(names)})")
+    return n
+
+
+def read_fields(ds: Any, variables: tuple[str, ...], epoch: str, kind: str) -> Fields:
+    """The named data variables of ``ds`` on the shared axes (see the module doc);
+    ``kind`` ("wind", "temperature") begins each one-line error. A further dimension of
+    one entry (ERA5's ``number``, GFS's ``step``) is dropped; more entries are an error."""
+    from .atmosphere import pressure_to_altitude
+
+    lev = _pick(ds, LEVEL_NAMES, "pressure level", kind)
+    latn = _pick(ds, ("latitude", "lat"), "latitude", kind)
+    lonn = _pick(ds, ("longitude", "lon"), "longitude", kind)
+    tn = next((n for n in ("time", "valid_time") if n in ds.variables and ds[n].size > 0),
+              None)
+    dims = [d for d in (tn, lev, latn, lonn) if d is not None]
+    arrays = []
+    for name in variables:
+        a = ds[name]
+        for d in [d for d in a.dims if d not in dims]:
+            if a.sizes[d] != 1:
+                raise UserError(f"{kind}: dimension '{d}' of '{name}' has {a.sizes[d]} "
+                                "entries: select one")
+            a = a.isel({d: 0})
+        arrays.append(a.transpose(*[d for d in dims if d in a.dims]))
+    lev_vals = np.atleast_1d(np.asarray(ds[lev].values, dtype=float))
+    p_pa = lev_vals if np.nanmax(lev_vals) > 2000.0 else lev_vals * 100.0
+    h = np.atleast_1d(np.asarray(pressure_to_altitude(p_pa), dtype=float))
+    lat = np.radians(np.atleast_1d(np.asarray(ds[latn].values, dtype=float)))
+    lon = np.radians(np.atleast_1d(np.asarray(ds[lonn].values, dtype=float)))
+    lon = np.remainder(lon + math.pi, 2.0 * math.pi) - math.pi
+    if tn is not None and any(tn in a.dims for a in arrays):
+        times = np.atleast_1d(ds[tn].values).astype("datetime64[ns]")
+        t = np.asarray((times - np.datetime64(epoch.rstrip("Z"), "ns"))
+                       / np.timedelta64(1, "s"), dtype=float)
+    else:
+        t = np.zeros(1)
+    order = [np.argsort(a, kind="stable") for a in (t, h, lat, lon)]
+    ix = np.ix_(*order)
+    shape = (t.size, h.size, lat.size, lon.size)
+    values = {}
+    for name, a in zip(variables, arrays):
+        x = np.asarray(a.values, dtype=float)
+        if x.size != math.prod(shape):
+            raise UserError(f"{kind}: '{name}' has shape {x.shape}, the dataset's time, "
+                            f"level, latitude and longitude give {shape}")
+        values[name] = x.reshape(shape)[ix]
+    return Fields(t[order[0]], h[order[1]], lat[order[2]], lon[order[3]], values)
+
+
+def read_wind_fields(ds: Any, epoch: str) -> Fields:
+    """The eastward and northward wind [m/s] of an ERA5/GFS-style dataset (``values``
+    keys "u", "v")."""
+    un = _pick(ds, WIND_U_NAMES, "eastward wind", "wind")
+    vn = _pick(ds, WIND_V_NAMES, "northward wind", "wind")
+    f = read_fields(ds, (un, vn), epoch, "wind")
+    return Fields(f.t_s, f.h_m, f.lat, f.lon, {"u": f.values[un], "v": f.values[vn]})
+
+
+def read_temperature_fields(ds: Any, epoch: str) -> Fields:
+    """The ISA temperature deviation dT = T - T_ISA(Hp) [K] of an ERA5/GFS-style dataset's
+    air temperature on pressure levels (``values`` key "dt_k"): each level's pressure gives
+    its pressure altitude Hp, where ISA's temperature is ``atmosphere.temperature(Hp)``.
+    The temperature is in K (converted if its ``units`` attribute says Celsius)."""
+    from .atmosphere import temperature
+
+    tn = _pick(ds, TEMPERATURE_NAMES, "air temperature", "temperature")
+    f = read_fields(ds, (tn,), epoch, "temperature")
+    temp = f.values[tn]
+    units = str(ds[tn].attrs.get("units", "K")).strip().lower()
+    if units in _CELSIUS:
+        temp = temp + 273.15
+    finite = temp[np.isfinite(temp)]
+    if finite.size and not (100.0 <= finite.min() and finite.max() <= 400.0):
+        raise UserError(f"temperature: '{tn}' spans {finite.min():g} to {finite.max():g}, "
+                        "not an air temperature in kelvin; give it in K (ERA5's 't' is)")
+    t_isa = np.asarray(temperature(f.h_m), dtype=float)
+    return Fields(f.t_s, f.h_m, f.lat, f.lon,
+                  {"dt_k": temp - t_isa[np.newaxis, :, np.newaxis, np.newaxis]})

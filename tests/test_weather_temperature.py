@@ -68,7 +68,9 @@ def test_grid_interpolated_at_its_nodes_equals_the_node_values():
 def test_grid_is_multilinear_between_nodes_and_constant_beyond():
     t, h = np.array([0.0, 100.0]), np.array([0.0, 1000.0])
     lat, lon = np.radians([40.0, 41.0]), np.radians([-4.0, -3.0])
-    f = lambda T, H, LA, LO: 2.0 - 0.01 * T + 0.003 * H + 4.0 * LA - 1.5 * LO
+    def f(T, H, LA, LO):
+        return 2.0 - 0.01 * T + 0.003 * H + 4.0 * LA - 1.5 * LO
+
     g = TemperatureGrid(t, h, lat, lon, f(*np.meshgrid(t, h, lat, lon, indexing="ij")))
     pts = (37.0, 420.0, math.radians(40.3), math.radians(-3.6))
     assert float(g.at(*pts)) == pytest.approx(f(*pts), rel=1e-12)

@@ -111,6 +111,19 @@ def test_solve_and_export_refuse_to_overwrite_their_inputs(tmp_path, capsys):
     assert s.read_text() == merge_yaml()
 
 
+def test_sweep_refuses_to_write_its_table_over_its_scenario(tmp_path, capsys):
+    s = tmp_path / "s.yaml"
+    s.write_text(merge_yaml())
+    link = tmp_path / "table.csv"
+    link.symlink_to(s)                     # a table name that is the scenario itself
+    rc = main(["sweep", str(s), "--engine", "serial", "--max-iterations", "5",
+               "--out", str(link), "--quiet"])
+    assert rc == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "--out" in line and "the scenario file" in line
+    assert s.read_text() == merge_yaml()
+
+
 def test_export_refuses_to_overwrite_a_resolved_trajectory(tmp_path, capsys):
     d = tmp_path / "run" / "resolved"
     d.mkdir(parents=True)

@@ -54,7 +54,12 @@ class SweepSource:
         """From a scenario file or a shipped name (loaded once here, to fail early)."""
         from ..scenario import load_scenario
 
-        sc = load_scenario(scenario_arg)
+        return cls.of_scenario(load_scenario(scenario_arg), scenario_arg)
+
+    @classmethod
+    def of_scenario(cls, sc: Scenario, scenario_arg: str) -> SweepSource:
+        """From a loaded scenario (``scenario_arg``, what the user gave, names it in the
+        error when its text is not available)."""
         if not sc.text:
             raise UserError(f"{scenario_arg}: the scenario's text is not available; give "
                             "the scenario file")

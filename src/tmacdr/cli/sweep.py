@@ -12,7 +12,7 @@ import time
 from typing import Any
 
 from ..errors import UserError
-from ._paths import prepare_file
+from ._paths import prepare_file, scenario_inputs
 from .assess import add_batch_arguments
 
 
@@ -71,13 +71,16 @@ def run(args: argparse.Namespace) -> int:
     from ..batch import make_runner
     from ..batch.sweep import SweepSource, grid, run_sweep, write_table
 
+    from ..scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
     if args.out:
-        prepare_file(args.out, "--out")
+        prepare_file(args.out, "--out", scenario_inputs(sc))
         if not args.out.lower().endswith((".parquet", ".csv")):
             raise UserError(f"--out: {args.out}: give a .parquet or .csv file name")
     if args.samples < 0 or args.max_iterations < 0 or not args.hours > 0:
         raise UserError("--samples/--max-iterations: must be >= 0, --hours > 0")
-    source = SweepSource.of(args.scenario)
+    source = SweepSource.of_scenario(sc, args.scenario)
     points = grid(args.seeds, args.rates, args.buffers)
     t0 = time.perf_counter()
 

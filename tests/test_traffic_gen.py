@@ -130,3 +130,18 @@ def test_no_two_arrivals_enter_in_conflict():
             d = float(distance(np.interp(t, ta.t, ta.lat), np.interp(t, ta.t, ta.lon),
                                tb.lat[0], tb.lon[0]))
             assert d >= d_s, (fa.flight_id, fb.flight_id, d)
+
+
+def test_a_loaded_scenario_generates_from_its_text_not_its_file(bank_text, tmp_path):
+    """A sweep's worker carries the scenario's text, not its file: the bank it generates
+    is the one the file gives, with the file gone (a remote worker has no copy)."""
+    from tmacdr.batch.sweep import SweepSource, sweep_point
+
+    p = tmp_path / "air.yaml"
+    p.write_text(load_scenario("madrid-1").text, encoding="utf-8")
+    src = SweepSource.of(str(p))
+    p.unlink()
+    assert generate(src.scenario(), GeneratorSettings(rate_per_h=30, hours=0.4,
+                                                      seed=5)) == bank_text
+    row = sweep_point(src, 0.15, 0, 5, 20.0, 1, 0.0)
+    assert row["aircraft"] == 3 and row["rate_per_h"] == 20.0      # round(20 x 0.15)

@@ -333,16 +333,21 @@ def _text(sc_name: str, raw: dict, flights: list[dict], s: GeneratorSettings,
     return "\n".join(lines)
 
 
-def generate(airspace: str | Path, s: GeneratorSettings, command: str = "") -> str:
-    """The scenario text of a generated arrival stream on ``airspace`` (a shipped name or a
-    file); every flight in it loads and closes on the threshold (see the module docstring).
-    ``command`` is written in the header (how to make the file again)."""
+def generate(airspace: str | Path | Scenario, s: GeneratorSettings, command: str = "") -> str:
+    """The scenario text of a generated arrival stream on ``airspace`` (a shipped name, a
+    file, or a scenario already loaded: its text is used, not its file again); every flight
+    in it loads and closes on the threshold (see the module docstring). ``command`` is
+    written in the header (how to make the file again)."""
     from .predictor import ClosureError, predict
 
-    sc = load_scenario(airspace)
-    if sc.source is None:
-        raise UserError(f"{airspace}: no file to read the airspace from")
-    raw = yaml.safe_load(Path(sc.source).read_text(encoding="utf-8"))
+    if isinstance(airspace, Scenario):
+        sc, label = airspace, str(airspace.source or airspace.name)
+    else:
+        sc, label = load_scenario(airspace), str(airspace)
+    if not sc.text:
+        raise UserError(f"{label}: the scenario's text is not available; give the "
+                        "scenario file")
+    raw = yaml.safe_load(sc.text)
     rng = np.random.default_rng(s.seed)
     land = landing_times(s, rng)
     drawer = _Drawer(sc, s, rng)
@@ -375,7 +380,7 @@ def generate(airspace: str | Path, s: GeneratorSettings, command: str = "") -> s
             del flight_time[k]
             flights[k] = drawer.draw(ids[k])
     else:
-        raise UserError(f"{airspace}: some arrivals still do not reach the threshold, or "
+        raise UserError(f"{label}: some arrivals still do not reach the threshold, or "
                         f"enter in conflict with another, after {MAX_ROUNDS} redraws; "
                         "lower --levels or the --rate")
     entry -= float(np.min(entry))

@@ -93,9 +93,8 @@ def sweep_point(source: SweepSource, hours: float, samples: int, max_iterations:
         from ..scenario import parse_scenario
         from ..traffic_gen import GeneratorSettings, generate
 
-        path = source.path or source.name
-        text = generate(path, GeneratorSettings(rate_per_h=float(rate), hours=hours,
-                                                seed=int(seed)))
+        text = generate(source.scenario(), GeneratorSettings(rate_per_h=float(rate),
+                                                             hours=hours, seed=int(seed)))
         sc = parse_scenario(text, f"{source.name} bank, rate {rate:g}/h, seed {seed}",
                             Path(source.path) if source.path else None)
     res = solve(sc, seed=seed, max_iterations=max_iterations, separation_buffer=buffer)

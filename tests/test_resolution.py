@@ -548,6 +548,26 @@ def test_scipy_methods_from_a_conflict_claim_only_verified_points(method):
     assert r.cost == pytest.approx(pb.cost(r.x), rel=1e-12) and r.cost > 0.0
 
 
+def test_reach_valid_then_polish_from_a_conflict():
+    """The rescue both run_phases and the buffer continuation take: SLSQP from the nominal
+    (in conflict) reaches a verified point, the polish starts there and is no dearer;
+    ``polish_if`` false skips the polish; the merged record counts both runs."""
+    from tmacdr.resolution.engine import reach_valid_then_polish
+
+    pb = problem_of(merge_scenario())
+    r = reach_valid_then_polish(pb, pb.x0, Phase2Settings(), 20)
+    assert r.reach.method == "SLSQP" and r.reach.feasible and not r.interrupted
+    assert r.polish is not None and r.polish.feasible and r.polish.cost <= r.reach.cost
+    assert verify(pb, r.polish.x)[0]
+    m = r.merged
+    assert m.x is r.polish.x and m.iterations == r.reach.iterations + r.polish.iterations
+    fresh = problem_of(merge_scenario())      # the problem's caches steer SLSQP's path
+    skipped = reach_valid_then_polish(fresh, fresh.x0, Phase2Settings(), 20,
+                                      polish_if=lambda: False)
+    assert skipped.polish is None and skipped.merged is skipped.reach
+    np.testing.assert_array_equal(skipped.reach.x, r.reach.x)
+
+
 def test_phase2_package_and_function_have_one_dotted_name_each():
     """Issue 9: the phase-2 package was named like the function ``resolution`` re-exports,
     so ``import tmacdr.resolution.phase2.trust_region as m`` failed. A fresh interpreter,

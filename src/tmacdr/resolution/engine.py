@@ -62,6 +62,42 @@ def verify(problem: ResolutionProblem, x: ArrayLike, sampled: det.DetectionSetti
 
 
 
+@dataclass(frozen=True, eq=False)
+class Rescue:
+    """What ``reach_valid_then_polish`` ran: SLSQP towards the valid set (``reach``), then
+    phase 2 from its point (``polish``: None when the reach failed, when ``polish_if``
+    said no, or when Ctrl-C stopped the polish, which sets ``interrupted``)."""
+
+    reach: Phase2Result
+    polish: Phase2Result | None
+    interrupted: bool = False
+
+    @property
+    def merged(self) -> Phase2Result:
+        """One phase-2 record: the polish's answer with both runs' counts (the reach's
+        alone when there was no polish)."""
+        return self.reach if self.polish is None else _merge(self.reach, self.polish)
+
+
+def reach_valid_then_polish(problem: ResolutionProblem, x_start: ArrayLike,
+                            settings: Phase2Settings, reach_iterations: int,
+                            progress: Callable[[dict], None] | None = None,
+                            polish_if: Callable[[], bool] | None = None) -> Rescue:
+    """Phase 2 from a point that is not valid (Sec. III.B.4): SciPy's SLSQP, whose
+    iterates may leave and enter the valid set, for ``reach_iterations`` iterations, then,
+    when it reached a valid point (and ``polish_if()`` holds), phase 2 with ``settings``
+    from there to lower the cost. Ctrl-C in the polish keeps the reach."""
+    reach = phase2(problem, x_start, replace(settings, method="SLSQP", rounds=1,
+                                             max_iterations=reach_iterations),
+                   progress=progress)
+    if not reach.feasible or (polish_if is not None and not polish_if()):
+        return Rescue(reach, None)
+    try:
+        return Rescue(reach, phase2(problem, reach.x, settings, progress=progress))
+    except KeyboardInterrupt:
+        return Rescue(reach, None, interrupted=True)
+
+
 def _merge(a: Phase2Result, b: Phase2Result) -> Phase2Result:
     return replace(b, iterations=b.iterations + a.iterations,
                    trajectory_computations=b.trajectory_computations
@@ -87,7 +123,6 @@ def run_phases(problem: ResolutionProblem, seed: int, max_iterations: int = 50,
     interrupted = p1.stopped != ""
     s2 = phase2_settings or Phase2Settings()
     p2: Phase2Result | None = None
-    start = p1.x
 
     def time_left() -> bool:
         return not interrupted and (deadline is None or time.perf_counter() < deadline)
@@ -95,16 +130,11 @@ def run_phases(problem: ResolutionProblem, seed: int, max_iterations: int = 50,
     try:
         if not p1.found and time_left() and problem.dim > 0:
             # SQP from an infeasible point may still reach the valid set
-            p2 = phase2(problem, p1.x, replace(s2, method="SLSQP", rounds=1,
-                                               max_iterations=min(s2.max_iterations, 20)),
-                        progress=progress)
-            if p2.feasible:
-                start = p2.x
-        nominal_answer = p1.found and not any(p1.choice)
-        if (p1.found or (p2 is not None and p2.feasible)) and time_left() and \
-                not nominal_answer:
-            p2b = phase2(problem, start, s2, progress=progress)
-            p2 = p2b if p2 is None else _merge(p2, p2b)
+            rescue = reach_valid_then_polish(problem, p1.x, s2, min(s2.max_iterations, 20),
+                                             progress, polish_if=time_left)
+            p2, interrupted = rescue.merged, rescue.interrupted
+        elif p1.found and any(p1.choice) and time_left():
+            p2 = phase2(problem, p1.x, s2, progress=progress)
     except KeyboardInterrupt:
         interrupted = True
     x_final = p2.x if (p2 is not None and p2.feasible) else p1.x
@@ -117,4 +147,4 @@ def run_phases(problem: ResolutionProblem, seed: int, max_iterations: int = 50,
     return Outcome(p1, p2, x_final, bool(ok), exact, samp, reason, interrupted)
 
 
-__all__ = ["Outcome", "run_phases", "verify"]
+__all__ = ["Outcome", "Rescue", "reach_valid_then_polish", "run_phases", "verify"]

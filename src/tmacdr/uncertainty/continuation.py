@@ -6,10 +6,11 @@ can fail where a nearby answer exists: phase 1 may never draw a valid combinatio
 the larger buffer. Continuation starts where the previous step ended: phase 2 from the
 previous answer x_b on the problem with the larger buffer, first SciPy's SLSQP to reach
 the valid set (the answer of a buffer b is infeasible for b' > b only by the margin
-b' - b), then the scenario's phase-2 method to lower the cost, exactly the fallback that
-``resolution.engine.run_phases`` uses when phase 1 finds no valid point. The answer is
-verified like any other (``resolution.engine.verify``: closure, Eqs. 1-9, both detectors,
-least margin >= 1 + b').
+b' - b), then the scenario's phase-2 method to lower the cost: the fallback that
+``resolution.engine.run_phases`` takes when phase 1 finds no valid point, the same
+function (``resolution.engine.reach_valid_then_polish``). The answer is verified like
+any other (``resolution.engine.verify``: closure, Eqs. 1-9, both detectors, least
+margin >= 1 + b').
 """
 
 from __future__ import annotations
@@ -23,9 +24,8 @@ from ..resolution import (
     ProblemSettings,
     Resolution,
     ResolutionProblem,
-    phase2,
 )
-from ..resolution.engine import verify
+from ..resolution.engine import reach_valid_then_polish, verify
 
 SLSQP_ITERATIONS = 50
 """SLSQP iterations to reach the valid set of the larger buffer."""
@@ -42,18 +42,20 @@ def continue_resolution(prev: Resolution, buffer: float,
     ps: ProblemSettings = replace(old.settings, separation_buffer=float(buffer))
     pb = ResolutionProblem(old.flights, ps, tma=old.tma, nominal_trajectories=prev.nominal)
     s2 = settings or Phase2Settings()
-    reach = phase2(pb, prev.x_final, replace(s2, method="SLSQP", rounds=1,
-                                             max_iterations=SLSQP_ITERATIONS))
-    if not reach.feasible:
+    rescue = reach_valid_then_polish(pb, prev.x_final, s2, SLSQP_ITERATIONS)
+    if rescue.interrupted:
+        raise KeyboardInterrupt       # the search stops; it has no partial answer to keep
+    if not rescue.reach.feasible:
         return None
-    polish = phase2(pb, reach.x, s2)
-    x = polish.x if polish.feasible else reach.x
+    p2 = rescue.polish if rescue.polish is not None and rescue.polish.feasible \
+        else rescue.reach
+    x = p2.x
     ok, exact, sampled, _ = verify(pb, x, pb.settings.detection)
     if not ok:
         return None
     before = old.settings.separation_buffer
     return replace(prev, problem=pb, resolved=Flights(pb.trajectories(x)), x_final=x,
-                   phase2=polish if polish.feasible else reach, final_report=exact,
+                   phase2=p2, final_report=exact,
                    final_sampled=sampled, feasible=True, unfitted=(), stopped="",
                    message=f"conflict free (phase 2 from the answer at buffer {before:g})",
                    wall_s=time.perf_counter() - t0)

@@ -35,6 +35,7 @@ from .geometry import check_traffic_size, route_lengths_m
 from .shipped import SCENARIO_PACKAGE, _resolve, list_scenarios
 from .traffic import _flight
 from .values import Airspace, Fix, RouteDef, Scenario, Settings, fix_kind, fixes_of
+from .weather_keys import temperature_field
 from .yaml_lines import parse_yaml
 
 
@@ -61,7 +62,8 @@ def parse_scenario(text: str, src: str = "<scenario>", path: Path | None = None)
     description = c.string(top, "description", "", default="")
     airspace = _airspace(c, top["airspace"])
     settings = _settings(c, top.get("settings"), path.parent if path is not None else None)
-    check_finals_under_deviation(c, airspace, settings.weather.isa_deviation_k)
+    check_finals_under_deviation(c, airspace, settings.weather,
+                                 temperature_field(top.get("settings")))
     traffic = c.sequence(top, "traffic", "", min_len=1)
     check_traffic_size(c, traffic, route_lengths_m(airspace))
     cache: dict = {}

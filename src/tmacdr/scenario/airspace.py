@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -14,15 +13,15 @@ import numpy as np
 from .. import navdb
 from ..atmosphere import geometric_altitude
 from ..constants import R_EARTH_M
-from ..errors import UserError
 from ..geodesy import rhumb_course_jit, rhumb_destination, rhumb_distance_jit
 from ..intent import Runway
 from ..separation import TMA
-from ..units import deg_to_rad, ft_to_m, kt_to_mps, m_to_ft, m_to_nm, nm_to_m
-from ..weather import ConstantWind, Weather, WindProfile, read_wind
+from ..units import deg_to_rad, ft_to_m, m_to_ft, m_to_nm, nm_to_m
+from ..weather import Weather
 from .checker import _Checker, _kind
 from .geometry import check_final_course, check_fix_distance, check_route, check_tma
 from .values import Airspace, Fix, RouteDef, Settings
+from .weather_keys import weather_settings
 
 NAVDB_RADIUS_NM = 250.0
 """A fix given by name must lie within this distance of the runway threshold."""
@@ -43,7 +42,7 @@ _ROUTE_KEYS = ("waypoints", "iaf")
 _WAYPOINT_KEYS = ("fix", "modifiable")
 _SETTINGS_KEYS = ("separation_horizontal_nm", "separation_vertical_ft", "detection_step_s",
                   "bank_deg", "speed_change_limit_pct", "waypoint_box_deg", "seed", "wind",
-                  "isa_deviation_k")
+                  "isa_deviation_k", "temperature")
 
 
 def _point(c: _Checker, value: Any, path: str) -> tuple[float, float]:
@@ -251,11 +250,30 @@ def glide_length_m(runway: Runway, h_ils_m: float, isa_deviation_k: float = 0.0)
         runway.glide_path_rad)
 
 
-def check_finals_under_deviation(c: _Checker, airspace: Airspace, isa_deviation_k: float) -> None:
+def check_finals_under_deviation(c: _Checker, airspace: Airspace, weather: Weather,
+                                 field: str = "settings.isa_deviation_k") -> None:
     """Each route's final leg against the glide path in ISA + dT (the ISA case is checked
-    with the routes); the error names settings.isa_deviation_k."""
-    if isa_deviation_k == 0.0:
-        return
+    with the routes); the error names ``field``. With a deviation field, dT is the least
+    and the greatest the weather gives at the threshold's position over the field's time
+    axis, between the threshold and h_ILS (``Weather.deviation_at``)."""
+    rw = airspace.runway
+    if weather.has_temperature_field:
+        assert weather.temperature is not None
+        g = weather.temperature.to_grid()
+        lo, hi = rw.elevation_m + rw.crossing_height_m, airspace.h_ils_m
+        h = np.concatenate([[lo, hi], g.h_m[(g.h_m > lo) & (g.h_m < hi)]])
+        t, hh = np.meshgrid(g.t_s, h, indexing="ij")
+        d = weather.deviation_at(t, hh, rw.threshold_lat, rw.threshold_lon)
+        deviations = sorted({float(d.min()), float(d.max())})
+    else:
+        deviations = [weather.isa_deviation_k]
+    for dt in deviations:
+        if dt != 0.0:
+            _check_finals_at(c, airspace, dt, field)
+
+
+def _check_finals_at(c: _Checker, airspace: Airspace, isa_deviation_k: float,
+                     field: str) -> None:
     rw = airspace.runway
     glide = glide_length_m(rw, airspace.h_ils_m, isa_deviation_k)
     for r in airspace.routes:
@@ -263,7 +281,7 @@ def check_finals_under_deviation(c: _Checker, airspace: Airspace, isa_deviation_
         leg = rhumb_distance_jit(last.lat, last.lon, rw.threshold_lat, rw.threshold_lon,
                                  R_EARTH_M)
         if leg < glide:
-            raise c.error("settings.isa_deviation_k", f"at ISA{isa_deviation_k:+g} K the glide "
+            raise c.error(field, f"at ISA{isa_deviation_k:+g} K the glide "
                           f"path from h_ILS is {m_to_nm(glide):.2f} NM, longer than route "
                           f"{r.name}'s final leg {last.name} -> threshold "
                           f"({m_to_nm(leg):.2f} NM)", "put the last fix farther out on the "
@@ -276,12 +294,7 @@ def _settings(c: _Checker, value: Any, base: Path | None = None) -> Settings:
     m = c.mapping(value, "settings", (), _SETTINGS_KEYS)
     p = "settings"
     d = Settings()
-    weather = _wind(c, m["wind"], "settings.wind", base) if "wind" in m else d.weather
-    if "isa_deviation_k" in m:
-        weather = replace(weather, isa_deviation_k=c.number(
-            m, "isa_deviation_k", p, -40.0, 40.0, unit="K",
-            hint="give the ISA temperature deviation in kelvin in [-40, 40], e.g. 15 for "
-                 "ISA + 15 (BADA 3's Delta T at every pressure altitude)"))
+    weather = weather_settings(c, m, base)
     return Settings(
         separation_horizontal_m=float(nm_to_m(c.number(
             m, "separation_horizontal_nm", p, 0.0, 50.0, lo_open=True, unit="NM",
@@ -305,45 +318,3 @@ def _settings(c: _Checker, value: Any, base: Path | None = None) -> Settings:
         seed=c.integer(m, "seed", p, 0, default=d.seed, hi=2**63 - 1),
         weather=weather,
     )
-
-
-def _wind(c: _Checker, value: Any, path: str, base: Path | None) -> Weather:
-    """settings.wind: ``{from_deg, speed_kt}`` (constant), ``profile: [{altitude_ft,
-    from_deg, speed_kt}, ...]`` (by altitude) or ``file: PATH`` (a NetCDF/GRIB field with
-    ERA5/GFS names, relative to the scenario; ``epoch``: the date-time of t = 0)."""
-    m = c.mapping(value, path, (), ("from_deg", "speed_kt", "profile", "file", "epoch"))
-    kinds = [k for k in ("speed_kt", "profile", "file") if k in m]
-    if len(kinds) != 1:
-        raise c.error(path, "give one of `from_deg` + `speed_kt`, `profile` or `file`",
-                      "e.g. `wind: {from_deg: 270, speed_kt: 30}`")
-
-    def one(mm: dict, p: str) -> tuple[float, float]:
-        frm = c.number(mm, "from_deg", p, 0.0, 360.0, unit="deg")
-        spd = float(kt_to_mps(c.number(mm, "speed_kt", p, 0.0, 300.0, unit="kt")))
-        w = ConstantWind.from_direction(frm, spd)
-        return w.u_mps, w.v_mps
-
-    if "speed_kt" in m:
-        return Weather(ConstantWind(*one(m, path)))
-    if "profile" in m:
-        rows = c.sequence(m, "profile", path, min_len=1)
-        pts = []
-        for k, r in enumerate(rows):
-            pk = f"{path}.profile[{k}]"
-            rm = c.mapping(r, pk, ("altitude_ft", "from_deg", "speed_kt"))
-            pts.append((float(ft_to_m(c.number(rm, "altitude_ft", pk, -2000.0, 60000.0,
-                                                 unit="ft"))), *one(rm, pk)))
-        pts.sort()
-        if len({h for h, _, _ in pts}) != len(pts):
-            raise c.error(f"{path}.profile", "two levels at the same altitude",
-                          "give each altitude once")
-        return Weather(WindProfile(tuple(h for h, _, _ in pts), tuple(u for _, u, _ in pts),
-                                   tuple(v for _, _, v in pts)))
-    name = c.string(m, "file", path)
-    f = Path(name) if Path(name).is_absolute() or base is None else base / name
-    epoch = c.string(m, "epoch", path, default="2011-01-01T00:00:00Z")
-    try:
-        return Weather(read_wind(f, epoch=epoch))
-    except UserError as exc:
-        raise c.error(f"{path}.file", str(exc), "give a NetCDF or GRIB file with u/v wind "
-                      "on pressure levels") from None

@@ -5,6 +5,7 @@ input a one-line error naming the file and the field (hypothesis mutates the blo
 from __future__ import annotations
 
 from importlib.resources import files
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,12 +14,11 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from tmacdr.errors import UserError
-from tmacdr.scenario import parse_scenario
+from tmacdr.scenario import load_scenario, parse_scenario
 from tmacdr.units import FT_M, KT_MPS
-from tmacdr.weather import TemperatureGrid, TemperatureProfile
+from tmacdr.weather import TemperatureGrid, TemperatureProfile, WindGrid
 
 MADRID_1 = (files("tmacdr.scenarios") / "madrid-1.yaml").read_text()
-AT = MADRID_1.index("settings:") + len("settings:\n")
 
 
 def _load(tmp_path, block: str, text: str = MADRID_1):
@@ -190,3 +190,32 @@ def test_the_wind_key_still_reads_as_before(tmp_path):
     w = sc.settings.weather
     assert w.isa_deviation_k == -20.0 and w.temperature is None
     assert w.wind_at(0.0, 3000.0, 0.7, -0.05)[0] == pytest.approx(30 * KT_MPS)
+
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "docs" / "examples"
+
+
+def test_the_documented_weather_example_loads_with_its_profiles_and_its_file(tmp_path):
+    """docs/examples/barcelona-25r-weather.yaml as shipped (two profiles), and with the
+    profiles replaced by the NetCDF its script writes: the field read back at the nodes is
+    the script's anomaly (ISA + 8 K at 1000 hPa, north-west corner, the first time)."""
+    pytest.importorskip("xarray")
+    import runpy
+
+    sc = load_scenario(EXAMPLES / "barcelona-25r-weather.yaml")
+    w = sc.settings.weather
+    assert isinstance(w.temperature, TemperatureProfile) and not w.is_calm
+    assert float(w.deviation_at(0.0, 10000 * FT_M, 0.72, 0.04)) == pytest.approx(8.0)
+    script = runpy.run_path(str(EXAMPLES / "make_weather_file.py"))
+    script["dataset"]().to_netcdf(tmp_path / "lebl.nc")
+    text = (EXAMPLES / "barcelona-25r-weather.yaml").read_text()
+    text = text[:text.index("  wind:\n")] + ("  wind: {file: lebl.nc}\n"
+                                             "  temperature: {file: lebl.nc}\n")
+    (tmp_path / "s.yaml").write_text(text)
+    w = load_scenario(tmp_path / "s.yaml").settings.weather
+    g = w.temperature
+    assert isinstance(g, TemperatureGrid) and isinstance(w.wind, WindGrid)
+    north, west = int(np.argmax(g.lat)), int(np.argmin(g.lon))
+    assert np.allclose(g.dt_k[0, :, north, west], script["ANOMALY_K"], atol=1e-9)
+    assert np.allclose(g.dt_k[1, :, north, west], script["ANOMALY_K"] + 1.0, atol=1e-9)
+    assert np.allclose(w.wind.u[0, :, 0, 0], script["WESTERLY_MPS"])

@@ -139,7 +139,7 @@ def _descent_start(fl, law_index=0, gamma_offset=0.0):
     ph = [r for r in rows if r[sg.F_MODE] == sg.SPEED_DESCENT][law_index]
     y0 = entry_state(intent, build_route(intent))
     y0[sg.IV] = sg.speed_law_jit(int(ph[sg.F_LAW]), ph[sg.F_SPEED], y0[sg.IH])[0]
-    y0[sg.IGAM] = sg.initial_descent_gamma_jit(p, ph, y0[sg.IH], y0[sg.IM], 0.0) + gamma_offset
+    y0[sg.IGAM] = sg.initial_descent_gamma_jit(p, ph, y0[sg.IH], y0[sg.IM], 0.0, ph[sg.F_DT], 0.0) + gamma_offset
     return p, ph, y0
 
 
@@ -188,7 +188,7 @@ def test_exponential_step_converges_at_fourth_order():
     ph = rows[next(i for i, r in enumerate(rows) if r[sg.F_MODE] == sg.SPEED_DESCENT)]
     y0 = entry_state(intent, build_route(intent))
     y0[sg.IV] = sg.speed_law_jit(int(ph[sg.F_LAW]), ph[sg.F_SPEED], y0[sg.IH])[0]
-    y0[sg.IGAM] = sg.initial_descent_gamma_jit(p, ph, y0[sg.IH], y0[sg.IM], 0.0)
+    y0[sg.IGAM] = sg.initial_descent_gamma_jit(p, ph, y0[sg.IH], y0[sg.IM], 0.0, ph[sg.F_DT], 0.0)
     span = 24.0
     dy = np.empty(sg.N_STATE)
 

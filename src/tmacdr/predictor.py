@@ -88,8 +88,8 @@ def _cas_mach(v, h, dt_k):
 
 
 @njit(cache=True)
-def _begin(p, program, ci, cf, y):
-    ig._begin_phase(p, program, ci, cf, y)
+def _begin(p, program, ci, cf, y, wind):
+    ig._begin_phase(p, program, ci, cf, y, wind)
 
 
 class _Run:
@@ -157,7 +157,7 @@ class _Run:
                 cf[ig.C_T] = self.intent.entry.t_s
                 cf[ig.C_TOUT] = self.intent.entry.t_s + s.dt_output_s
                 ci[ig.C_NPHASE] = rows.shape[0]
-                _begin(self.p, rows, ci, cf, y)
+                _begin(self.p, rows, ci, cf, y, self.wind)
             status = ig.fly(self.p, rows, self.route_arrays, self.intent.bank_rad, dts,
                             State(ci, cf, y), self.out, self.memory, s.turn_tol_m,
                             self.stats, self.diag, self.wind)

@@ -32,6 +32,7 @@ from .segments import (
     IV,
     N_STATE,
     STOP_DIST,
+    deviation_jit,
     stop_value_jit,
 )
 from .wind import wind_at_jit
@@ -68,7 +69,8 @@ def _lateral_g(lat, y, t: float, wind) -> float:
 def _event_g(event, ph, y, t, wind) -> float:
     """Stop function of ``event`` (bundles.Event) of phase ``ph``: >= 0 once reached."""
     if event.ev == 0:
-        return event.direction * stop_value_jit(ph, y, event.r0)
+        return event.direction * stop_value_jit(ph, y, event.r0,
+                                                deviation_jit(ph, y, t, wind)[0])
     if event.ev == 1:
         return _lateral_g(event.lat, y, t, wind)
     return event.h_sw - y[IH]

@@ -34,7 +34,6 @@ from .events import _event_g, _lateral_g, _locate, switch_altitude_jit
 from .scheme import _rhs, step_jit
 from .wind import wind_at_jit
 from .segments import (
-    F_DT,
     F_GAMMA,
     F_LAW,
     F_MODE,
@@ -59,6 +58,7 @@ from .segments import (
     STOP_DIST,
     STOP_MACH,
     crab_heading_jit,
+    deviation_jit,
     initial_descent_gamma_jit,
     speed_law_jit,
     stop_value_jit,
@@ -87,18 +87,20 @@ _N_WORK = 12
 
 
 @hot_kernel
-def _begin_phase(p, program, ci, cf, y) -> None:
+def _begin_phase(p, program, ci, cf, y, wind) -> None:
     """Enter phase ci[C_PHASE]: resolve its rating and stop direction, make the state
-    compatible with its flight constraints, and skip it if its stop already holds."""
+    compatible with its flight constraints, and skip it if its stop already holds.
+    ``wind``: the packed weather grid or None (its temperature field sets the air)."""
     while ci[C_PHASE] < ci[C_NPHASE]:
         ph = program[ci[C_PHASE]]
         mode = int(ph[F_MODE])
         h = y[IH]
+        dt_k, ddt_dh = deviation_jit(ph, y, cf[C_T], wind)
         if mode in (LEVEL_ACCEL, LEVEL_CONST):
             y[IGAM] = 0.0
         else:
             # a speed descent and the glide both fly their speed law from the start
-            v, _ = speed_law_jit(int(ph[F_LAW]), ph[F_SPEED], h, ph[F_DT])
+            v, _ = speed_law_jit(int(ph[F_LAW]), ph[F_SPEED], h, dt_k)
             y[IV] = v
             if mode != SPEED_DESCENT:
                 y[IGAM] = ph[F_GAMMA]
@@ -113,8 +115,8 @@ def _begin_phase(p, program, ci, cf, y) -> None:
             # at constant Mach the CAS grows in descent; at constant CAS the Mach falls
             direction = 1.0 if stop == STOP_CAS else -1.0
         else:
-            cur = (tas_to_mach_jit(y[IV], h, ph[F_DT]) if stop == STOP_MACH
-                   else tas_to_cas_jit(y[IV], h, ph[F_DT]))
+            cur = (tas_to_mach_jit(y[IV], h, dt_k) if stop == STOP_MACH
+                   else tas_to_cas_jit(y[IV], h, dt_k))
             direction = 1.0 if target > cur else -1.0
             if (int(ph[F_RATING]) == RATING_IDLE
                     and abs(target - cur) <= 1e-7 * abs(target)):
@@ -130,10 +132,10 @@ def _begin_phase(p, program, ci, cf, y) -> None:
             rating = RATING_MCRZ if direction > 0 and mode == LEVEL_ACCEL else RATING_IDLE
         ci[C_RATING] = rating
         ci[C_DIR] = int(direction)
-        g = direction * stop_value_jit(ph, y, cf[C_R0])
+        g = direction * stop_value_jit(ph, y, cf[C_R0], dt_k)
         if g < 0.0 and not (stop == STOP_DIST and target <= 0.0):
             if mode == SPEED_DESCENT:
-                y[IGAM] = initial_descent_gamma_jit(p, ph, h, y[3], 0.0)
+                y[IGAM] = initial_descent_gamma_jit(p, ph, h, y[3], 0.0, dt_k, ddt_dh)
             return
         ci[C_PHASE] += 1
 
@@ -273,7 +275,8 @@ def advance(p: np.ndarray, program: np.ndarray, state: State, bank: float, lat: 
         stats[1] += 4
         if not ynew[IV] > 30.0:
             return RUNAWAY  # NaN or a speed no transport flies: the phase cannot end
-        g_long = direction * stop_value_jit(ph, ynew, r0)
+        g_long = direction * stop_value_jit(ph, ynew, r0,
+                                            deviation_jit(ph, ynew, t0 + h, wind)[0])
         g_lat = _lateral_g(lat, ynew, t0 + h, wind)
         h_sw = switch_altitude_jit(p, y[IH]) if expo else -math.inf
         g_sw = h_sw - ynew[IH]
@@ -323,7 +326,7 @@ def advance(p: np.ndarray, program: np.ndarray, state: State, bank: float, lat: 
         a0 = a_best
         if which == 1:
             ci[C_PHASE] += 1
-            _begin_phase(p, program, ci, cf, y)
+            _begin_phase(p, program, ci, cf, y, wind)
             _hold_track(y, cf[C_T], wind, crs)   # the new phase's airspeed and path angle
             need_f0 = True
             n_since = 0

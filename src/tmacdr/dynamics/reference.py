@@ -60,7 +60,7 @@ def replay(traj: Trajectory, intent: FlightIntent, rtol: float = 1e-10,
     cf = np.zeros(ig.N_CF)
     cf[ig.C_T] = traj.t[0]
     ci[ig.C_NPHASE] = rows.shape[0]
-    ig._begin_phase(p, rows, ci, cf, y)
+    ig._begin_phase(p, rows, ci, cf, y, None)
     atol = atol_scale * np.array([100.0, 1.0, 1.0, 1e4, 1.0, 1.0, 1e4, 1e5])
     ts, ys = [cf[ig.C_T]], [y.copy()]
     n_rhs = 0
@@ -82,7 +82,7 @@ def replay(traj: Trajectory, intent: FlightIntent, rtol: float = 1e-10,
         ev: Any
         if kind in ("phase", "end"):
             def ev_phase(_t, yy, phase=phase, direction=direction, r0=r0):
-                return direction * sg.stop_value_jit(phase, yy, r0)
+                return direction * sg.stop_value_jit(phase, yy, r0, phase[sg.F_DT])
             ev = ev_phase
         elif kind == "turn-start":
             r_target = traj.r[i_end]
@@ -113,7 +113,7 @@ def replay(traj: Trajectory, intent: FlightIntent, rtol: float = 1e-10,
             leg += 1
         else:
             ci[ig.C_PHASE] += 1
-            ig._begin_phase(p, rows, ci, cf, y)
+            ig._begin_phase(p, rows, ci, cf, y, None)
         ts.append(cf[ig.C_T])
         ys.append(y.copy())
     return ReplayResult(np.array(ts), np.array(ys), n_rhs)

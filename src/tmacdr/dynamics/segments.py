@@ -17,9 +17,22 @@ in each mode, reducing the DAE (16)-(18) to the ODE of Eq. (17) plus the distanc
 Eq. (21). State vector y = [V, chi, gamma, m, lat, lon, h, r] (SI, rad).
 
 A phase row (float64 array, fields ``F_*``) describes one longitudinal segment: its mode,
-speed law, rating, configuration, stop condition and fuel law, and the ISA temperature
-deviation dT of the air it is flown in (``F_DT``; it travels in the row so that every
-kernel that sees a phase sees its atmosphere).
+speed law, rating, configuration, stop condition and fuel law, and the constant ISA
+temperature deviation dT of the air it is flown in (``F_DT``; it travels in the row so that
+every kernel that sees a phase sees its atmosphere).
+
+A temperature-deviation field (``weather.Weather.temperature``, the packed weather grid's
+third component) adds to that constant wherever the aircraft is: every kernel that needs
+dT takes the local value (``deviation_jit``). The speed laws then hold their Mach or CAS
+through the field: the law's dV/dt is its total derivative, dV/dz with the field's
+vertical gradient in dT/dz, plus (V / 2T) times the rate of change of the field along the
+ground path and in time (at a fixed pressure, TAS at constant Mach or CAS goes as
+sqrt(T)); a level segment at constant speed holds its Mach or CAS likewise, not its TAS.
+That advective rate uses the state's own airspeed and heading (equal to the law's to
+within the integration error; the residual is of second order). The geometric altitude of
+the kinematics' radius uses the local deviation as if it held down to sea level (the
+hydrostatic integral of a varying column is not carried: it moves R_E + z by parts in
+10^5).
 
 Altitudes under a deviation (BADA 3's convention, see ``atmosphere``): the state's h is
 the pressure altitude Hp, so flight levels, the 10,000 ft limit, BADA's Hp_des and the
@@ -54,9 +67,10 @@ from ..atmosphere import (
     mach_law_jit,
     tas_to_cas_jit,
     tas_to_mach_jit,
+    temperature_jit,
 )
 from ..constants import G0, KAPPA, P0_PA, R_AIR, R_EARTH_M, T0_K
-from .wind import wind_at_jit
+from .wind import temperature_at_jit, wind_at_jit
 
 # state indices
 IV, ICHI, IGAM, IM, ILAT, ILON, IH, IR = 0, 1, 2, 3, 4, 5, 6, 7
@@ -112,28 +126,33 @@ def forces_jit(p: np.ndarray, phase: np.ndarray, rating: int, bank: float, y: np
     Returns (V, dV/dt, gamma, dgamma/dt, T, L, D, Mach, fuel flow [kg/s]).
     """
     v, dvdt, gamma, dgdt, thrust, lift, drag, mach, fuel, _, _, _, _ = _forces_jit(
-        p, phase, rating, math.cos(bank), y, y[IH])
+        p, phase, rating, math.cos(bank), y, y[IH], phase[F_DT], 0.0, 0.0)
     return v, dvdt, gamma, dgdt, thrust, lift, drag, mach, fuel
 
 
 @hot_kernel
-def _forces_jit(p, phase, rating: int, cmu: float, y, hb: float):
+def _forces_jit(p, phase, rating: int, cmu: float, y, hb: float, dt_k: float,
+                ddt_dh: float, ddt_dt: float):
     """forces_jit given cos(bank), also returning sin and cos of gamma and the derivative
     d(dgamma/dt)/dgamma of a speed-law descent (0 in the other modes: the rate of its
     flight-path-angle mode, which the integrator treats exponentially), and last the
     ratio dHp/dz = T_ISA / T. ``hb`` is the altitude whose branches (ISA layer, BADA's
-    high/low descent thrust) apply. The atmosphere and the thrust are computed once: this
-    is the innermost function of the predictor."""
+    high/low descent thrust) apply. ``dt_k`` is the ISA deviation at the state [K],
+    ``ddt_dh`` its field's gradient over the pressure altitude [K/m] and ``ddt_dt`` the
+    field's rate of change along the ground path and in time [K/s] (both 0 without a
+    field). The atmosphere and the thrust are computed once: this is the innermost
+    function of the predictor."""
     mode = int(phase[F_MODE])
     config = int(phase[F_CONFIG])
     fuel_mode = int(phase[F_FUEL])
     _IDLE = np.int64(RATING_IDLE)  # typed: a literal would compile thrust_isa_jit twice
     m = y[IM]
     h = y[IH]
-    dt_k = phase[F_DT]
     theta, dtheta, pres = isa_branch_jit(h, hb, dt_k)
     tau = altitude_ratio_jit(theta, dt_k)
-    dtheta = dtheta * tau                                            # dT/dz
+    dtheta = (dtheta + ddt_dh) * tau                                 # dT/dz
+    # the speed law's TAS change from the field's change along the path, at fixed p
+    dvdt_air = 0.0
     rho = pres / (R_AIR * theta)
     a = math.sqrt(KAPPA * R_AIR * theta)
     delta_r = pres / P0_PA
@@ -152,7 +171,8 @@ def _forces_jit(p, phase, rating: int, cmu: float, y, hb: float):
         qs = 0.5 * rho * v * v * s_ref
         drag = qs * drag_coefficient_jit(p, lift / qs, config)
         if mode == LEVEL_CONST:
-            thrust = drag                                            # Eq. (A2)
+            dvdt = 0.5 * v * ddt_dt / theta
+            thrust = drag + m * dvdt                                 # Eq. (A2)
         else:
             thrust = thrust_isa_jit(p, rating, mach, v, h, delta_r, theta_r, config, hb,
                                     dt_k)
@@ -166,6 +186,7 @@ def _forces_jit(p, phase, rating: int, cmu: float, y, hb: float):
         else:
             v, dvdh = cas_law_isa_jit(phase[F_QC], theta, dtheta, pres)
         mach = v / a
+        dvdt_air = 0.5 * v * ddt_dt / theta
         qs = 0.5 * rho * v * v * s_ref
         if mode == SPEED_DESCENT:
             gamma = y[IGAM]
@@ -176,7 +197,7 @@ def _forces_jit(p, phase, rating: int, cmu: float, y, hb: float):
         if mode == SPEED_DESCENT:
             thrust = thrust_isa_jit(p, _IDLE, mach, v, h, delta_r, theta_r, config,  # type: ignore[arg-type]
                                     hb, dt_k)
-            drag = thrust - m * sg_ * (G0 + v * dvdh)                # Eq. (A8)
+            drag = thrust - m * sg_ * (G0 + v * dvdh) - m * dvdt_air  # Eq. (A8)
             cl = lift_coefficient_for_drag_jit(p, drag / qs, config)
             lift = qs * cl                                           # Eq. (A7)
             drag = qs * drag_coefficient_jit(p, cl, config)
@@ -190,8 +211,8 @@ def _forces_jit(p, phase, rating: int, cmu: float, y, hb: float):
         else:
             lift = m * G0 * cg / cmu                                 # Eq. (A11)
             drag = qs * drag_coefficient_jit(p, lift / qs, config)
-            thrust = drag + m * sg_ * (G0 + v * dvdh)                # Eq. (A10)
-        dvdt = dvdh * v * sg_
+            thrust = drag + m * sg_ * (G0 + v * dvdh) + m * dvdt_air  # Eq. (A10)
+        dvdt = dvdh * v * sg_ + dvdt_air
     fuel = fuel_flow_jit(p, fuel_mode, thrust, mach, v, h, config, dt_k)
     return v, dvdt, gamma, dgdt, thrust, lift, drag, mach, fuel, sg_, cg, dgdg, tau
 
@@ -212,7 +233,7 @@ def rhs_trig_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
     """rhs_jit with the bank angle given by its cosine and sine (constant over a piece) and
     the branches of altitude hb (see _forces_jit); returns d(dgamma/dt)/dgamma."""
     v, dvdt, _, dgdt, _, lift, _, _, fuel, sg_, cg, dgdg, tau = _forces_jit(
-        p, phase, rating, cmu, y, hb)
+        p, phase, rating, cmu, y, hb, phase[F_DT], 0.0, 0.0)
     rh = R_EARTH_M + geometric_altitude_jit(y[IH], phase[F_DT])
     vh = v * cg
     dy[IV] = dvdt
@@ -242,12 +263,27 @@ def rhs_wind_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
     ground velocity is the air velocity plus the wind at (t, h, lat, lon). On a leg
     (``crs`` a course) the heading is the crab heading that holds the ground track on it;
     in a turn (``crs`` NaN) the heading is the state's, turned at constant bank over the
-    air mass. The distance r of Eq. (21) is flown over the ground."""
-    v, dvdt, _, dgdt, _, lift, _, _, fuel, sg_, cg, dgdg, tau = _forces_jit(
-        p, phase, rating, cmu, y, hb)
-    rh = R_EARTH_M + geometric_altitude_jit(y[IH], phase[F_DT])
-    vh = v * cg
+    air mass. The distance r of Eq. (21) is flown over the ground. A temperature-deviation
+    field in the grid (its third component) adds to the phase's constant deviation, and its
+    gradients enter the speed laws (see the module doc)."""
     we, wn = wind_at_jit(wax, wval, t, y[IH], y[ILAT], y[ILON])
+    dt_k = phase[F_DT]
+    ddt_dh = 0.0
+    ddt_dt = 0.0
+    if wval.shape[4] > 2:
+        f, ft, fh, fla, flo = temperature_at_jit(wax, wval, t, y[IH], y[ILAT], y[ILON])
+        dt_k += f
+        ddt_dh = fh
+        # the field's rate along the ground path, at the state's own air velocity
+        vh0 = y[IV] * math.cos(y[IGAM])
+        chi0 = crab_heading_jit(crs, vh0, we, wn) if crs == crs else y[ICHI]
+        rh0 = R_EARTH_M + geometric_altitude_jit(y[IH], dt_k)
+        ddt_dt = (ft + fla * (vh0 * math.cos(chi0) + wn) / rh0
+                  + flo * (vh0 * math.sin(chi0) + we) / (rh0 * math.cos(y[ILAT])))
+    v, dvdt, _, dgdt, _, lift, _, _, fuel, sg_, cg, dgdg, tau = _forces_jit(
+        p, phase, rating, cmu, y, hb, dt_k, ddt_dh, ddt_dt)
+    rh = R_EARTH_M + geometric_altitude_jit(y[IH], dt_k)
+    vh = v * cg
     if crs == crs:
         chi = crab_heading_jit(crs, vh, we, wn)
         dy[ICHI] = 0.0
@@ -268,11 +304,15 @@ def rhs_wind_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
 
 @njit(cache=True)
 def initial_descent_gamma_jit(p: np.ndarray, phase: np.ndarray, h: float, m: float,
-                              bank: float) -> float:
+                              bank: float, dt_k: float, ddt_dh: float) -> float:
     """Initial gamma of a speed-law descent from the normal-force equation without
-    dgamma/dt (Sec. III.C.2): L cos(mu) = m g cos(gamma) together with Eq. (A8)."""
-    dt_k = phase[F_DT]
+    dgamma/dt (Sec. III.C.2): L cos(mu) = m g cos(gamma) together with Eq. (A8), at the
+    ISA deviation dt_k [K] whose field has the vertical gradient ddt_dh [K/m] (the field's
+    change along the ground path is left to the flight-path-angle mode's transient)."""
     v, dvdh = speed_law_jit(int(phase[F_LAW]), phase[F_SPEED], h, dt_k)
+    if ddt_dh != 0.0:
+        theta = temperature_jit(h, dt_k)
+        dvdh += 0.5 * v * ddt_dh * altitude_ratio_jit(theta, dt_k) / theta
     config = int(phase[F_CONFIG])
     rho = density_jit(h, dt_k)
     qs = 0.5 * rho * v * v * p[P_S]
@@ -292,13 +332,25 @@ def initial_descent_gamma_jit(p: np.ndarray, phase: np.ndarray, h: float, m: flo
 
 
 @hot_kernel
-def stop_value_jit(phase: np.ndarray, y: np.ndarray, r0: float) -> float:
-    """The monitored quantity of a phase's stop condition (Sec. III.C.2) minus its target."""
+def deviation_jit(phase: np.ndarray, y: np.ndarray, t: float,
+                  wind: tuple[np.ndarray, np.ndarray] | None) -> tuple[float, float]:
+    """The ISA deviation at the state y at time t [K] and its vertical gradient [K/m]:
+    the phase's constant plus the weather grid's temperature field, if it has one."""
+    if wind is not None and wind[1].shape[4] > 2:
+        f, _, fh, _, _ = temperature_at_jit(wind[0], wind[1], t, y[IH], y[ILAT], y[ILON])
+        return phase[F_DT] + f, fh
+    return phase[F_DT], 0.0
+
+
+@hot_kernel
+def stop_value_jit(phase: np.ndarray, y: np.ndarray, r0: float, dt_k: float) -> float:
+    """The monitored quantity of a phase's stop condition (Sec. III.C.2) minus its target;
+    ``dt_k`` the ISA deviation at y [K] (``deviation_jit``)."""
     stop = int(phase[F_STOP])
     if stop == STOP_MACH:
-        return tas_to_mach_jit(y[IV], y[IH], phase[F_DT]) - phase[F_STOP_VALUE]
+        return tas_to_mach_jit(y[IV], y[IH], dt_k) - phase[F_STOP_VALUE]
     if stop == STOP_CAS:
-        return tas_to_cas_jit(y[IV], y[IH], phase[F_DT]) - phase[F_STOP_VALUE]
+        return tas_to_cas_jit(y[IV], y[IH], dt_k) - phase[F_STOP_VALUE]
     if stop == STOP_ALT:
         return y[IH] - phase[F_STOP_VALUE]
     return y[IR] - r0 - phase[F_STOP_VALUE]

@@ -78,13 +78,27 @@ class PredictorSettings:
 
 @njit(cache=True)
 def _cas_mach(v, h, dt_k):
-    """CAS and Mach of the samples (the integrator's scalar kernels: no ufunc to compile)."""
+    """CAS and Mach of the samples at their ISA deviations ``dt_k`` [K] (the integrator's
+    scalar kernels: no ufunc to compile)."""
     cas = np.empty_like(v)
     mach = np.empty_like(v)
     for i in range(v.shape[0]):
-        cas[i] = atm.tas_to_cas_jit(v[i], h[i], dt_k)
-        mach[i] = atm.tas_to_mach_jit(v[i], h[i], dt_k)
+        cas[i] = atm.tas_to_cas_jit(v[i], h[i], dt_k[i])
+        mach[i] = atm.tas_to_mach_jit(v[i], h[i], dt_k[i])
     return cas, mach
+
+
+def _threshold_deviation(weather: Weather, intent: FlightIntent) -> float:
+    """The ISA deviation [K] at the runway threshold at the entry time (the glide's end is
+    the threshold's pressure altitude, which depends on it: a fixed point, two steps)."""
+    rw = intent.runway
+    z = rw.elevation_m + rw.crossing_height_m
+    dt = weather.isa_deviation_k
+    for _ in range(3):
+        hp = atm.pressure_altitude_jit(z, dt)
+        dt = float(weather.deviation_at(intent.entry.t_s, hp, rw.threshold_lat,
+                                        rw.threshold_lon))
+    return dt
 
 
 @njit(cache=True)
@@ -100,15 +114,22 @@ class _Run:
         self.intent = intent
         self.settings = settings
         self.weather = weather if weather is not None else STANDARD
-        grid = self.weather.wind.to_grid()
-        self.wind = None if grid.is_calm else grid.packed()
+        self.wind = self.weather.packed()
         self.p = intent.aircraft.packed()
         self.dt_k = self.weather.isa_deviation_k
-        self.program = build_program(intent, self.dt_k)
+        self.field = self.weather.has_temperature_field
         self.route = build_route(intent)
         r = self.route
         self.route_arrays = RouteArrays(r.lat, r.lon, r.course, r.turn)
-        self.y0 = entry_state(intent, self.route, self.dt_k)
+        dt_entry = self.dt_k
+        dt_thr: float | None = None
+        if self.field:
+            e = intent.entry
+            dt_entry = float(self.weather.deviation_at(e.t_s, e.h_m, r.lat[0], r.lon[0]))
+            dt_thr = _threshold_deviation(self.weather, intent)
+        self.threshold_deviation_k = dt_thr
+        self.program = build_program(intent, self.dt_k, dt_thr)
+        self.y0 = entry_state(intent, self.route, dt_entry)
         self._alloc(capacity)
         self.passes = 0
         self.coarse_passes = 0
@@ -361,7 +382,12 @@ def _to_trajectory(run: _Run, n: int, free_length_m: float, warm: WarmStart) -> 
     h = Y[:, sg.IH].copy()
     v = Y[:, sg.IV].copy()
     intent = run.intent
-    cas, mach = _cas_mach(v, h, run.dt_k)
+    T = run.T[:n]
+    lat = np.ascontiguousarray(Y[:, sg.ILAT])
+    lon = np.ascontiguousarray(Y[:, sg.ILON])
+    dev = (np.asarray(run.weather.deviation_at(T, h, lat, lon), dtype=float) if run.field
+           else None)
+    cas, mach = _cas_mach(v, h, dev if dev is not None else np.full(n, run.dt_k))
     wind_u = wind_v = None
     if run.wind is not None:
         from .dynamics.wind import wind_at_points
@@ -383,8 +409,9 @@ def _to_trajectory(run: _Run, n: int, free_length_m: float, warm: WarmStart) -> 
               "coarse_passes": run.coarse_passes,
               "steps": int(run.stats[0]), "rhs_evaluations": int(run.stats[1]),
               "turn_iterations": int(run.stats[2]), "events": int(run.stats[3]),
-              "pattern": intent.pattern, "warm": warm, "isa_deviation_k": run.dt_k},
-        wind_u=wind_u, wind_v=wind_v,
+              "pattern": intent.pattern, "warm": warm, "isa_deviation_k": run.dt_k,
+              "threshold_deviation_k": run.threshold_deviation_k},
+        wind_u=wind_u, wind_v=wind_v, isa_deviation_k=dev,
     )
 
 

@@ -47,9 +47,18 @@ class Trajectory:
     info: dict = field(default_factory=dict)
     wind_u: np.ndarray | None = None   # wind towards east / north at the samples [m/s]
     wind_v: np.ndarray | None = None   # (None: still air)
+    # the ISA deviation at the samples [K] in a temperature field (None: the constant
+    # info["isa_deviation_k"] everywhere)
+    isa_deviation_k: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
+
+    def deviation_k(self) -> np.ndarray:
+        """The ISA temperature deviation [K] the aircraft flew in, at every sample."""
+        if self.isa_deviation_k is not None:
+            return self.isa_deviation_k
+        return np.full(len(self), float(self.info.get("isa_deviation_k", 0.0)))
 
     @property
     def distance_m(self) -> float:
@@ -122,8 +131,8 @@ class Trajectory:
         of the air velocity plus the wind (with no wind: the horizontal component of the
         TAS and the heading). ``timestamp`` is ``epoch`` + t. The altitude is the
         predictor's pressure altitude and vertical_rate its rate (barometric, as ADS-B's):
-        under an ISA deviation dT (``info["isa_deviation_k"]``) that is T_ISA/T times the
-        geometric V sin(gamma).
+        under an ISA deviation dT (``deviation_k()``) that is T_ISA/T times the geometric
+        V sin(gamma).
         """
         import pandas as pd
 
@@ -136,8 +145,8 @@ class Trajectory:
             track = np.mod(rad_to_deg(np.arctan2(ge, gn)), 360.0)
 
         vs = self.tas * np.sin(self.gamma)
-        dt_k = float(self.info.get("isa_deviation_k", 0.0))
-        if dt_k:
+        dt_k = self.deviation_k()
+        if np.any(dt_k):
             vs = vs * atm.temperature(self.h) / atm.temperature(self.h, dt_k)
         start = cast("pd.Timestamp", pd.Timestamp(epoch))   # a date string is never NaT
         ts = start + pd.to_timedelta(self.t, unit="s")

@@ -32,7 +32,7 @@ from ..geodesy import rhumb_offsets_jit
 from .bundles import Event, Forces, Lateral, Memory, Output, RouteArrays, State
 from .events import _event_g, _lateral_g, _locate, switch_altitude_jit
 from .scheme import _rhs, step_jit
-from .wind import wind_at_jit
+from .wind import field_level_below_jit, wind_at_jit
 from .segments import (
     F_GAMMA,
     F_LAW,
@@ -41,6 +41,7 @@ from .segments import (
     F_SPEED,
     F_STOP,
     F_STOP_VALUE,
+    GLIDE,
     ICHI,
     IGAM,
     IH,
@@ -279,6 +280,8 @@ def advance(p: np.ndarray, program: np.ndarray, state: State, bank: float, lat: 
                                             deviation_jit(ph, ynew, t0 + h, wind)[0])
         g_lat = _lateral_g(lat, ynew, t0 + h, wind)
         h_sw = switch_altitude_jit(p, y[IH]) if expo else -math.inf
+        if mode == SPEED_DESCENT or mode == GLIDE:
+            h_sw = max(h_sw, field_level_below_jit(wind, y[IH]))
         g_sw = h_sw - ynew[IH]
         if g_long < 0.0 and g_lat < 0.0 and g_sw < 0.0:
             cf[C_T] += h

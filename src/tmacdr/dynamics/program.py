@@ -34,9 +34,12 @@ class Program:
     closure_phase: int
 
 
-def build_program(intent: FlightIntent, isa_deviation_k: float = 0.0) -> Program:
+def build_program(intent: FlightIntent, isa_deviation_k: float = 0.0,
+                  threshold_deviation_k: float | None = None) -> Program:
     """The longitudinal phases of the intent's pattern, from its entry phase on, flown in
-    an atmosphere ISA + ``isa_deviation_k``.
+    an atmosphere ISA + ``isa_deviation_k`` (the rows' constant, to which a temperature
+    field adds in the kernels); ``threshold_deviation_k`` is the deviation at the runway
+    threshold, where the glide ends (default: the constant).
 
     Under a deviation the altitudes of the intent (entry, 10,000 ft, h_ILS) are pressure
     altitudes, as the state's h is (BADA 3: flight levels are pressure altitudes). The
@@ -102,7 +105,8 @@ def build_program(intent: FlightIntent, isa_deviation_k: float = 0.0) -> Program
     add("glide path", sg.new_phase(
         sg.GLIDE, law=sg.LAW_CAS, speed=sp.cas_approach_mps, config=int(Configuration.LANDING_GEAR),
         stop=sg.STOP_ALT, stop_value=float(atm.pressure_altitude_jit(
-            rw.elevation_m + rw.crossing_height_m, isa_deviation_k)),
+            rw.elevation_m + rw.crossing_height_m,
+            isa_deviation_k if threshold_deviation_k is None else threshold_deviation_k)),
         gamma=-rw.glide_path_rad))
     return Program(np.array(rows), tuple(names), closure)
 

@@ -6,7 +6,9 @@ piece keeps the phase, bank and stop condition the predictor used (a longitudina
 the distance at which a turn starts, or the heading at which it ends), but is integrated
 from the reference's own state, so that integration and event-location errors accumulate
 independently of the compiled RK4. It is slow by design; the benchmark uses it as the
-baseline.
+baseline. In a ``weather`` (wind, a temperature field) it flies the same equations as the
+predictor in weather (``segments.rhs_wind_jit``: the crab heading on the legs, turns over
+the air mass ending on the ground track).
 """
 
 from __future__ import annotations
@@ -18,10 +20,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..intent import FlightIntent
+from ..weather import Weather
 from .program import build_program, build_route, entry_state
 from ..trajectory import Trajectory
 from . import integrate as ig
 from . import segments as sg
+from .wind import wind_at_jit
 
 
 @dataclass(frozen=True)
@@ -47,20 +51,23 @@ def _pieces(traj: Trajectory):
 
 
 def replay(traj: Trajectory, intent: FlightIntent, rtol: float = 1e-10,
-           atol_scale: float = 1e-10) -> ReplayResult:
-    """Re-fly ``traj`` (predicted from ``intent``) with solve_ivp; see the module doc."""
+           atol_scale: float = 1e-10, weather: Weather | None = None) -> ReplayResult:
+    """Re-fly ``traj`` (predicted from ``intent`` in ``weather``, default still air in
+    the constant deviation it was flown in) with solve_ivp; see the module doc."""
     p = intent.aircraft.packed()
     dt_k = float(traj.info.get("isa_deviation_k", 0.0))   # the atmosphere it was flown in
-    prog = build_program(intent, dt_k)
+    wind = weather.packed() if weather is not None else None
+    dev = traj.deviation_k()
+    prog = build_program(intent, dt_k, traj.info.get("threshold_deviation_k"))
     rows = prog.rows.copy()
     rows[prog.closure_phase, sg.F_STOP_VALUE] = traj.info["free_length_m"]
     route = build_route(intent)
-    y = entry_state(intent, route, dt_k)
+    y = entry_state(intent, route, float(dev[0]))
     ci = np.zeros(ig.N_CI, dtype=np.int64)
     cf = np.zeros(ig.N_CF)
     cf[ig.C_T] = traj.t[0]
     ci[ig.C_NPHASE] = rows.shape[0]
-    ig._begin_phase(p, rows, ci, cf, y, None)
+    ig._begin_phase(p, rows, ci, cf, y, wind)
     atol = atol_scale * np.array([100.0, 1.0, 1.0, 1e4, 1.0, 1.0, 1e4, 1e5])
     ts, ys = [cf[ig.C_T]], [y.copy()]
     n_rhs = 0
@@ -74,15 +81,21 @@ def replay(traj: Trajectory, intent: FlightIntent, rtol: float = 1e-10,
         direction = float(ci[ig.C_DIR])
         r0 = cf[ig.C_R0]
         dy = np.empty(sg.N_STATE)
+        crs = route.course[leg] if bank == 0.0 else np.nan
 
-        def f(_t, yy, phase=phase, rating=rating, bank=bank, dy=dy):
-            sg.rhs_jit(p, phase, rating, bank, yy, dy)
+        def f(t, yy, phase=phase, rating=rating, bank=bank, dy=dy, crs=crs):
+            if wind is None:
+                sg.rhs_jit(p, phase, rating, bank, yy, dy)
+            else:
+                sg.rhs_wind_jit(p, phase, rating, np.cos(bank), np.sin(bank), yy, dy, yy[sg.IH],
+                                t, wind[0], wind[1], crs)
             return dy.copy()
 
         ev: Any
         if kind in ("phase", "end"):
-            def ev_phase(_t, yy, phase=phase, direction=direction, r0=r0):
-                return direction * sg.stop_value_jit(phase, yy, r0, phase[sg.F_DT])
+            def ev_phase(t, yy, phase=phase, direction=direction, r0=r0):
+                dt = sg.deviation_jit(phase, yy, t, wind)[0]
+                return direction * sg.stop_value_jit(phase, yy, r0, dt)
             ev = ev_phase
         elif kind == "turn-start":
             r_target = traj.r[i_end]
@@ -93,8 +106,14 @@ def replay(traj: Trajectory, intent: FlightIntent, rtol: float = 1e-10,
         else:
             target = route.course[leg + 1]
 
-            def ev_turn_end(_t, yy, target=target):
-                return np.remainder(yy[sg.ICHI] - target + np.pi, 2 * np.pi) - np.pi
+            def ev_turn_end(t, yy, target=target):
+                track = yy[sg.ICHI]
+                if wind is not None:
+                    we, wn = wind_at_jit(wind[0], wind[1], t, yy[sg.IH], yy[sg.ILAT],
+                                         yy[sg.ILON])
+                    vh = yy[sg.IV] * np.cos(yy[sg.IGAM])
+                    track = np.arctan2(vh * np.sin(track) + we, vh * np.cos(track) + wn)
+                return np.remainder(track - target + np.pi, 2 * np.pi) - np.pi
             ev = ev_turn_end
         ev.terminal = True      # solve_ivp stops at the event
         span = (cf[ig.C_T], cf[ig.C_T] + 2.0 * (traj.t[i_end] - cf[ig.C_T]) + 60.0)
@@ -108,12 +127,17 @@ def replay(traj: Trajectory, intent: FlightIntent, rtol: float = 1e-10,
         y = sol.y_events[0][0].copy()
         if kind == "turn-start":
             bank = float(traj.bank[i_end + 1])
+            if wind is not None:   # the turn starts from the leg's crab heading
+                we, wn = wind_at_jit(wind[0], wind[1], cf[ig.C_T], y[sg.IH], y[sg.ILAT],
+                                     y[sg.ILON])
+                y[sg.ICHI] = sg.crab_heading_jit(route.course[leg],
+                                                 y[sg.IV] * np.cos(y[sg.IGAM]), we, wn)
         elif kind == "turn-end":
             bank = 0.0
             leg += 1
         else:
             ci[ig.C_PHASE] += 1
-            ig._begin_phase(p, rows, ci, cf, y, None)
+            ig._begin_phase(p, rows, ci, cf, y, wind)
         ts.append(cf[ig.C_T])
         ys.append(y.copy())
     return ReplayResult(np.array(ts), np.array(ys), n_rhs)

@@ -271,7 +271,7 @@ def rhs_wind_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
     ddt_dh = 0.0
     ddt_dt = 0.0
     if wval.shape[4] > 2:
-        f, ft, fh, fla, flo = temperature_at_jit(wax, wval, t, y[IH], y[ILAT], y[ILON])
+        f, ft, fh, fla, flo = temperature_at_jit(wax, wval, t, y[IH], y[ILAT], y[ILON], hb)
         dt_k += f
         ddt_dh = fh
         # the field's rate along the ground path, at the state's own air velocity
@@ -337,7 +337,8 @@ def deviation_jit(phase: np.ndarray, y: np.ndarray, t: float,
     """The ISA deviation at the state y at time t [K] and its vertical gradient [K/m]:
     the phase's constant plus the weather grid's temperature field, if it has one."""
     if wind is not None and wind[1].shape[4] > 2:
-        f, _, fh, _, _ = temperature_at_jit(wind[0], wind[1], t, y[IH], y[ILAT], y[ILON])
+        f, _, fh, _, _ = temperature_at_jit(wind[0], wind[1], t, y[IH], y[ILAT], y[ILON],
+                                            y[IH])
         return phase[F_DT] + f, fh
     return phase[F_DT], 0.0
 

@@ -37,21 +37,39 @@ def _bracket(axes, start: int, n: int, x: float):
 @hot_kernel
 def _bracket_slope(axes, start: int, n: int, x: float):
     """_bracket and 1/(x_{i+1} - x_i): the weight's derivative, 0 where the value is
-    held constant (an axis of one node, or x beyond an edge)."""
+    held constant (an axis of one node, or x beyond an edge; on an edge node, the slope of
+    the interval inside, so that a flight starting at the field's first time sees it)."""
     i, w = _bracket(axes, start, n, x)
-    if n == 1 or x <= axes[start] or x >= axes[start + n - 1]:
+    if n == 1 or x < axes[start] or x > axes[start + n - 1]:
         return i, w, 0.0
     return i, w, 1.0 / (axes[start + i + 1] - axes[start + i])
 
 
 @hot_kernel
+def _bracket_branch(axes, start: int, n: int, x: float, xb: float):
+    """(i, w, 1/dx) of the interval that holds xb, at x: the linear piece of xb extended
+    to x (x and xb apart by at most a step), so that a step sees one smooth piece; held
+    constant (slope 0) beyond the edges, where xb is."""
+    if n == 1 or xb < axes[start]:
+        return 0, 0.0, 0.0
+    if xb >= axes[start + n - 1]:
+        return n - 2, 1.0, 0.0
+    i, _ = _bracket(axes, start, n, xb)
+    x0 = axes[start + i]
+    inv = 1.0 / (axes[start + i + 1] - x0)
+    return i, (x - x0) * inv, inv
+
+
+@hot_kernel
 def temperature_at_jit(axes: np.ndarray, vals: np.ndarray, t: float, h: float, lat: float,
-                       lon: float) -> tuple[float, float, float, float, float]:
+                       lon: float, hb: float) -> tuple[float, float, float, float, float]:
     """The temperature-deviation field (the third component of ``vals``) at time t [s],
     pressure altitude h [m], lat, lon [rad], and its partial derivatives:
     (dT [K], ddT/dt [K/s], ddT/dh [K/m], ddT/dlat, ddT/dlon [K/rad]); zeros if the grid
     has no such field. Multilinear, so the derivatives are those of the interpolant
-    (piecewise constant along each axis)."""
+    (piecewise constant along each axis). Along the altitude the piece is that of ``hb``
+    (the step's start: the integrator stops descents on the nodes, where dT/dh jumps, as
+    on the tropopause, so each step integrates one smooth piece; hb = h elsewhere)."""
     if vals.shape[4] < 3:
         return 0.0, 0.0, 0.0, 0.0, 0.0
     nt = int(axes[0])
@@ -59,7 +77,7 @@ def temperature_at_jit(axes: np.ndarray, vals: np.ndarray, t: float, h: float, l
     nla = int(axes[2])
     nlo = int(axes[3])
     it, wt, st = _bracket_slope(axes, 4, nt, t)
-    ih, wh, sh = _bracket_slope(axes, 4 + nt, nh, h)
+    ih, wh, sh = _bracket_branch(axes, 4 + nt, nh, h, hb)
     ila, wla, sla = _bracket_slope(axes, 4 + nt + nh, nla, lat)
     ilo, wlo, slo = _bracket_slope(axes, 4 + nt + nh + nla, nlo, lon)
     f = 0.0
@@ -86,6 +104,24 @@ def temperature_at_jit(axes: np.ndarray, vals: np.ndarray, t: float, h: float, l
                     fla += ea * eb * dc * ed * x
                     flo += ea * eb * ec * dd * x
     return f, ft, fh, fla, flo
+
+
+@hot_kernel
+def field_level_below_jit(wind: tuple[np.ndarray, np.ndarray] | None, h: float) -> float:
+    """The highest altitude node of the grid below h [m] if it carries a temperature field
+    (-inf otherwise, or if none): the field's dT/dh jumps there, and with it dV/dh of a
+    speed law, so that a descent must not step across it (events.switch_altitude_jit)."""
+    if wind is None or wind[1].shape[4] < 3:
+        return -np.inf
+    axes = wind[0]
+    nt = int(axes[0])
+    nh = int(axes[1])
+    best = -np.inf
+    for k in range(nh):
+        x = axes[4 + nt + k]
+        if x < h - 1e-6 and x > best:
+            best = x
+    return best
 
 
 @hot_kernel
@@ -135,5 +171,5 @@ def temperature_at_points(axes: np.ndarray, vals: np.ndarray, t: np.ndarray, h: 
     n = t.shape[0]
     out = np.empty(n)
     for i in range(n):
-        out[i] = temperature_at_jit(axes, vals, t[i], h[i], lat[i], lon[i])[0]
+        out[i] = temperature_at_jit(axes, vals, t[i], h[i], lat[i], lon[i], h[i])[0]
     return out

@@ -23,15 +23,17 @@ from .tables import EPOCH
 
 def _samples(tr: Trajectory, dt_s: float | None) -> dict[str, np.ndarray]:
     """The samples to draw; "h" is the height above mean sea level a map places them at:
-    the geometric altitude of the predictor's pressure altitude under the flight's ISA
-    deviation (the same numbers in ISA)."""
+    the geometric altitude of the predictor's pressure altitude under the ISA deviation at
+    each sample (the same numbers in ISA)."""
     if dt_s is None:
         s = {"t": tr.t, "lat": tr.lat, "lon": tr.lon, "h": tr.h, "chi": tr.chi, "cas": tr.cas,
              "tas": tr.tas, "gamma": tr.gamma, "mach": tr.mach}
     else:
         s = tr.resample(dt_s)
-    dt_k = float(tr.info.get("isa_deviation_k", 0.0))
-    if dt_k:
+    dt_k = tr.deviation_k()
+    if np.any(dt_k):
+        if dt_s is not None:
+            dt_k = np.interp(s["t"], tr.t, dt_k)
         s = dict(s, h=np.asarray(geometric_altitude(s["h"], dt_k)))
     return s
 

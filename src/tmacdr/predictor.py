@@ -89,15 +89,19 @@ def _cas_mach(v, h, dt_k):
 
 
 def _threshold_deviation(weather: Weather, intent: FlightIntent) -> float:
-    """The ISA deviation [K] at the runway threshold at the entry time (the glide's end is
-    the threshold's pressure altitude, which depends on it: a fixed point, two steps)."""
+    """The ISA deviation [K] at the runway threshold at the entry time. The glide ends at
+    the threshold's pressure altitude, which depends on it: a fixed point, contracting by
+    about z/T_ISA times the field's dT/dHp (1e-2 at Madrid)."""
     rw = intent.runway
     z = rw.elevation_m + rw.crossing_height_m
     dt = weather.isa_deviation_k
-    for _ in range(3):
+    for _ in range(50):
         hp = atm.pressure_altitude_jit(z, dt)
-        dt = float(weather.deviation_at(intent.entry.t_s, hp, rw.threshold_lat,
-                                        rw.threshold_lon))
+        new = float(weather.deviation_at(intent.entry.t_s, hp, rw.threshold_lat,
+                                         rw.threshold_lon))
+        if abs(new - dt) < 1e-12:
+            return new
+        dt = new
     return dt
 
 

@@ -202,6 +202,29 @@ def test_assess_stopped_early_keeps_the_samples_it_drew(merge):
     np.testing.assert_array_equal(part.margins, full.margins[:part.samples])
 
 
+def test_assess_stops_at_the_batch_a_recount_of_the_full_run_gives(merge):
+    """The early stop's running totals against brute force: recounting the full run's
+    unsafe samples at every batch boundary gives the batch the stopped run ended on."""
+    from tmacdr.uncertainty import ErrorModel, assess, nominal_plan
+    from tmacdr.uncertainty.montecarlo import cannot_meet
+
+    _, sc = merge
+    plan = nominal_plan(sc)
+    model = ErrorModel(entry_time_sigma_s=60.0)
+    n, batch = 40, 10
+    full = assess(plan, model, samples=n, seed=2)
+    unsafe = full.failed.copy()
+    unsafe[full.flown] = full.min_margin < 1.0
+    assert 0 < unsafe.sum() < n
+    for target in (0.2, 0.4, 0.5, 0.6):         # stops after 10, 20, 30 samples; runs all 40
+        want = next((k for k in range(batch, n, batch)
+                     if cannot_meet(int(unsafe[:k].sum()), k, n - k, target)), n)
+        part = assess(plan, model, samples=n, seed=2, stop_above=target, batch=batch,
+                      chunk_size=5)
+        assert part.samples == want, target
+        np.testing.assert_array_equal(part.margins, full.margins[:want])
+
+
 def test_solve_target_plos_writes_the_search(merge, tmp_path, capsys):
     """``solve --target-plos``: the steps tried in robustness.json, the one kept the least
     that met the target on every sample, the kept answer's buffer in the summary."""

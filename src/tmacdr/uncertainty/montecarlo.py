@@ -317,6 +317,13 @@ def _fmt(x) -> str:
 
 
 
+def _unsafe(c: Chunk) -> int:
+    """The chunk's samples with a loss of separation or not flown."""
+    m = c.margins[~c.failed]
+    losses = int(np.sum(np.min(m, axis=1) < 1.0)) if m.size else 0
+    return losses + int(c.failed.sum())
+
+
 def cannot_meet(unsafe: int, drawn: int, remaining: int, target: float) -> bool:
     """Whether the 95 % Wilson upper end of an unsafe fraction (``unsafe`` of ``drawn``)
     is sure to end above ``target`` once ``remaining`` more samples are drawn: it is above
@@ -351,14 +358,14 @@ def assess(plan: Plan, model: ErrorModel | None = None, samples: int = 1000, see
     todo = chunks(samples, chunk_size)
     step = len(todo) if stop_above is None else max(1, batch // max(1, chunk_size))
     parts: list[Chunk] = []
+    drawn = unsafe = 0                    # running totals over the batches run so far
     for b in range(0, len(todo), step):
-        parts += runner.map(run_chunk, todo[b:b + step], shared=(plan, model, int(seed)),
-                            progress=progress)
+        new = runner.map(run_chunk, todo[b:b + step], shared=(plan, model, int(seed)),
+                         progress=progress)
+        parts += new
         if stop_above is not None:
-            drawn = sum(c.failed.size for c in parts)
-            fl = [c.margins[~c.failed] for c in parts]
-            unsafe = sum(int(np.sum(np.min(m, axis=1) < 1.0)) if m.size else 0 for m in fl)
-            unsafe += sum(int(c.failed.sum()) for c in parts)
+            drawn += sum(c.failed.size for c in new)
+            unsafe += sum(_unsafe(c) for c in new)
             if cannot_meet(unsafe, drawn, samples - drawn, stop_above):
                 break
     parts = sorted(parts, key=lambda c: c.start)

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from _accuracy_cases import accuracy_cases
 from _arrivals import arrival
 from tmacdr.dynamics import scheme as sc
 from tmacdr.dynamics.bundles import Forces
@@ -26,32 +27,10 @@ from tmacdr.dynamics.reference import replay
 from tmacdr.geodesy import distance
 from tmacdr.dynamics.program import build_program, build_route, entry_state
 from tmacdr.predictor import predict
-from tmacdr.scenario import load_scenario
 from tmacdr.units import ft_to_m
 
 
-def _bench_route():
-    # TERSA -> W1 -> W2 -> TAGOM -> a glide-path intercept at 5000 ft: 4 turns
-    route = [(40.725021, -2.137827), (40.85, -2.55), (41.10, -2.95),
-             (40.983612, -3.432222), (40.676873, -3.575627)]
-    import dataclasses
-    intent = arrival(route=route, mass=50631.0)
-    return dataclasses.replace(intent, h_ils_m=float(ft_to_m(5000.0)))
-
-
-def _cases():
-    yield "J2M 6 turns", arrival()
-    yield "J2M 4 turns", _bench_route()
-    seen = set()
-    for name in ("madrid-1", "madrid-2"):
-        for f in load_scenario(name).flights:
-            key = (f.aircraft.typecode, f.entry.phase, f.entry.h_m, f.route_lat)
-            if key not in seen:
-                seen.add(key)
-                yield f"{name} {f.flight_id}", f
-
-
-@pytest.mark.parametrize("name,intent", list(_cases()), ids=lambda v: v if isinstance(v, str) else "")
+@pytest.mark.parametrize("name,intent", list(accuracy_cases()), ids=lambda v: v if isinstance(v, str) else "")
 def test_end_state_agrees_with_dop853_replay(name, intent):
     traj = predict(intent)
     ref = replay(traj, intent)

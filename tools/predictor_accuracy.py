@@ -10,38 +10,17 @@ arguments
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "tests"), str(ROOT / "benchmarks")]
+sys.path.insert(0, str(ROOT / "tests"))
 
-from run import bench_intent  # noqa: E402
-
-from _arrivals import arrival  # noqa: E402
-from tmacdr.aircraft.model import ThrustLaw  # noqa: E402
+from _accuracy_cases import accuracy_cases  # noqa: E402
 from tmacdr.dynamics import segments as sg  # noqa: E402
 from tmacdr.dynamics.reference import replay  # noqa: E402
 from tmacdr.geodesy import distance  # noqa: E402
 from tmacdr.predictor import PredictorSettings, predict  # noqa: E402
-from tmacdr.scenario import load_scenario  # noqa: E402
-
-
-def cases():
-    """(name, intent) of the flights of the table."""
-    yield "J2M (BADA 3 laws), 6 turns", arrival()
-    i = arrival()
-    yield "J2M (paper's laws), 6 turns", dataclasses.replace(
-        i, aircraft=i.aircraft.with_law(ThrustLaw.PAPER))
-    yield "J2M benchmark arrival, 4 turns", bench_intent()
-    seen = set()
-    for name in ("madrid-1", "madrid-2"):
-        for f in load_scenario(name).flights:
-            key = (f.aircraft.typecode, f.entry.phase, f.entry.h_m, f.route_lat)
-            if key not in seen:
-                seen.add(key)
-                yield f"{name} {f.flight_id} {f.aircraft.typecode} {f.entry.phase.value}", f
 
 
 def main(argv: list[str]) -> int:
@@ -49,7 +28,7 @@ def main(argv: list[str]) -> int:
     settings = PredictorSettings(**{k: float(v) for k, v in kw.items()})
     print(f"{'flight':40s} {'position m':>10s} {'time s':>9s} {'fuel kg':>9s} "
           f"{'rhs':>6s} {'passes':>8s}")
-    for name, intent in cases():
+    for name, intent in accuracy_cases():
         tr = predict(intent, settings)
         ref = replay(tr, intent)
         y, ref_t = ref.y[-1], ref.t[-1]

@@ -10,9 +10,9 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, replace
 from statistics import median
-from typing import Collection, Sequence
 
 import numpy as np
 
@@ -39,8 +39,8 @@ def bench_detect(trajectories: Sequence[det.TrackLike],
     for mode in det.MODES:
         s = replace(base, mode=mode)
         det.detect(trajectories, s, locked, tma)
-        out[f"detect_{mode}_ms"] = _median_ms(lambda: det.detect(trajectories, s, locked, tma),
-                                              repeats)
+        out[f"detect_{mode}_ms"] = _median_ms(
+            lambda s=s: det.detect(trajectories, s, locked, tma), repeats)
     return out
 
 

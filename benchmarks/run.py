@@ -127,9 +127,10 @@ def bench_optional() -> dict:
         from tmacdr.detection import DetectionSettings
 
         trajs = sc.nominal_trajectories()
-        out.update(bench_detect(trajs, DetectionSettings(), locked=[f.flight_id for f in sc.flights if f.locked],
-                                tma=sc.tma) if _takes_locked(bench_detect) else bench_detect(trajs, DetectionSettings()))
-    except Exception as exc:  # noqa: BLE001 - a benchmark reports what failed and goes on
+        locked = [f.flight_id for f in sc.flights if f.locked]
+        out.update(bench_detect(trajs, DetectionSettings(), locked=locked, tma=sc.tma)
+                   if _takes_locked(bench_detect) else bench_detect(trajs, DetectionSettings()))
+    except Exception as exc:  # a benchmark reports what failed and goes on
         out["detect_error"] = repr(exc)
     try:
         from solve_bench import bench_solve
@@ -142,7 +143,7 @@ def bench_optional() -> dict:
             for k, v in r.items():
                 if k != "wall_s":
                     out[f"{key}_{k}"] = v
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             out[f"{key}_error"] = repr(exc)
     return out
 
@@ -154,7 +155,7 @@ def bench_banks() -> dict:
         from bank_bench import bank_keys
 
         return bank_keys()
-    except Exception as exc:  # noqa: BLE001 - a benchmark reports what failed and goes on
+    except Exception as exc:  # a benchmark reports what failed and goes on
         return {"bank_error": repr(exc)}
 
 
@@ -194,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
             from robust_bench import bench_robust
 
             res.update(bench_robust(args.robust_samples, args.robust_seeds))
-        except Exception as exc:  # noqa: BLE001 - a benchmark reports what failed and goes on
+        except Exception as exc:  # a benchmark reports what failed and goes on
             res["robust_error"] = repr(exc)
     print_result(res, args.json)
     return 0

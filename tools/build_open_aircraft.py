@@ -275,8 +275,8 @@ def build(code: str) -> dict:
         sweep = inp("sweep_deg", float(ac["wing"]["sweep"]), f"{ac_file}: wing.sweep")
         cruise_ref = (float(ac["cruise"]["mach"]), float(ac["cruise"]["height"]),
                       f"{ac_file}: cruise.mach, cruise.height [m]")
-        src_s, src_span, src_mtow, src_mlw, src_oew = (
-            inputs[k]["source"] for k in ("wing_area_m2", "span_m", "mtow_kg", "mlw_kg", "oew_kg"))
+        src_s, src_mtow, src_mlw, src_oew = (
+            inputs[k]["source"] for k in ("wing_area_m2", "mtow_kg", "mlw_kg", "oew_kg"))
         src_vmo, src_mmo = inputs["vmo_kt"]["source"], inputs["mmo"]["source"]
     else:  # CRJ200: not in OpenAP
         f = CRJ2_FACTS
@@ -298,8 +298,8 @@ def build(code: str) -> dict:
         cruise_ref = (t["mc"], float(e145["cruise"]["height"]),
                       "Mc 0.74 (this file) at openap/data/aircraft/e145.yml: cruise.height [m] "
                       "(OpenAP's 50-seat regional jet, and OpenAP's aircraft synonym for crj2)")
-        src_s, src_span, src_mtow, src_mlw, src_oew = (
-            f[k][1] for k in ("wing_area_m2", "span_m", "mtow_kg", "mlw_kg", "oew_kg"))
+        src_s, src_mtow, src_mlw, src_oew = (
+            f[k][1] for k in ("wing_area_m2", "mtow_kg", "mlw_kg", "oew_kg"))
         src_vmo, src_mmo = f["vmo_kt"][1], f["mmo"][1]
     aspect = span ** 2 / s
 

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -324,7 +325,12 @@ class Weather:
         """The grid the kernels interpolate (``dynamics.wind``): None in still air without
         a field; the wind's ``WindGrid.packed`` (u, v) unchanged when there is no field;
         else (u, v, dT field) on the union of the wind's and the field's axes, each
-        interpolated there (exact: multilinear on a refinement of its own grid)."""
+        interpolated there (exact: multilinear on a refinement of its own grid). Computed
+        once per value (the value is frozen); the kernels only read the arrays."""
+        return self._packed
+
+    @cached_property
+    def _packed(self) -> tuple[np.ndarray, np.ndarray] | None:
         has_field = self.has_temperature_field
         wind = self.wind.to_grid()
         if not has_field:
@@ -402,41 +408,20 @@ STANDARD = Weather()
 """Still air, ISA: what ``predict`` flies in when no weather is given."""
 
 
-def _open(path: str | Path, what: str) -> Any:
-    """The loaded xarray Dataset of a NetCDF (``.nc``) or GRIB (``.grib``, ``.grb2``) file."""
-    import xarray as xr
-
-    path = Path(path)
-    if not path.is_file():
-        raise UserError(f"{path}: {what} file not found")
-    engine = "cfgrib" if path.suffix.lower() in (".grib", ".grb", ".grib2", ".grb2") else None
-    try:
-        with xr.open_dataset(path, engine=engine) as ds:
-            return ds.load()
-    except (OSError, ValueError) as exc:
-        raise UserError(f"{path}: cannot read the {what} field ({exc})") from None
-
-
-def _from_file(path: str | Path, what: str, read: Any) -> Any:
-    ds = _open(path, what)
-    try:
-        return read(ds)
-    except UserError as exc:
-        raise UserError(f"{path}: {exc}") from None
-    except (KeyError, ValueError) as exc:
-        raise UserError(f"{path}: cannot read the {what} field ({exc})") from None
-
-
 def read_wind(path: str | Path, epoch: str = "2011-01-01T00:00:00Z") -> WindGrid:
     """A gridded wind read from a NetCDF (``.nc``) or GRIB (``.grib``, ``.grb2``) file."""
-    return _from_file(path, "wind", lambda ds: WindGrid.from_dataset(ds, epoch=epoch))
+    from .weather_dataset import from_file
+
+    return from_file(path, "wind", lambda ds: WindGrid.from_dataset(ds, epoch=epoch))
 
 
 def read_temperature(path: str | Path, epoch: str = "2011-01-01T00:00:00Z"
                      ) -> TemperatureGrid:
     """A deviation field from a NetCDF or GRIB file's air temperature on pressure levels
     (``TemperatureGrid.from_dataset``)."""
-    return _from_file(path, "temperature",
+    from .weather_dataset import from_file
+
+    return from_file(path, "temperature",
                       lambda ds: TemperatureGrid.from_dataset(ds, epoch=epoch))
 
 
@@ -444,7 +429,13 @@ def read_weather(path: str | Path, epoch: str = "2011-01-01T00:00:00Z") -> Weath
     """The wind and/or the temperature-deviation field of one NetCDF or GRIB file (ERA5
     pressure-level files carry ``u``, ``v`` and ``t`` together): the wind if the file has
     both components, the field if it has an air temperature; at least one of them."""
-    from .weather_dataset import TEMPERATURE_NAMES, WIND_U_NAMES, WIND_V_NAMES, find_variable
+    from .weather_dataset import (
+        TEMPERATURE_NAMES,
+        WIND_U_NAMES,
+        WIND_V_NAMES,
+        find_variable,
+        from_file,
+    )
 
     def read(ds: Any) -> Weather:
         has_wind = all(find_variable(ds, n) for n in (WIND_U_NAMES, WIND_V_NAMES))
@@ -456,4 +447,4 @@ def read_weather(path: str | Path, epoch: str = "2011-01-01T00:00:00Z") -> Weath
         temp = TemperatureGrid.from_dataset(ds, epoch) if has_temp else None
         return Weather(wind, temperature=temp)
 
-    return _from_file(path, "weather", read)
+    return from_file(path, "weather", read)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -125,3 +126,29 @@ def read_temperature_fields(ds: Any, epoch: str) -> Fields:
     t_isa = np.asarray(temperature(f.h_m), dtype=float)
     return Fields(f.t_s, f.h_m, f.lat, f.lon,
                   {"dt_k": temp - t_isa[np.newaxis, :, np.newaxis, np.newaxis]})
+
+
+def open_dataset(path: str | Path, what: str) -> Any:
+    """The loaded xarray Dataset of a NetCDF (``.nc``) or GRIB (``.grib``, ``.grb2``) file."""
+    import xarray as xr
+
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"{path}: {what} file not found")
+    engine = "cfgrib" if path.suffix.lower() in (".grib", ".grb", ".grib2", ".grb2") else None
+    try:
+        with xr.open_dataset(path, engine=engine) as ds:
+            return ds.load()
+    except (OSError, ValueError) as exc:
+        raise UserError(f"{path}: cannot read the {what} field ({exc})") from None
+
+
+def from_file(path: str | Path, what: str, read: Any) -> Any:
+    """``read(dataset)`` of a NetCDF/GRIB file, its errors one line naming the file."""
+    ds = open_dataset(path, what)
+    try:
+        return read(ds)
+    except UserError as exc:
+        raise UserError(f"{path}: {exc}") from None
+    except (KeyError, ValueError) as exc:
+        raise UserError(f"{path}: cannot read the {what} field ({exc})") from None

@@ -274,15 +274,24 @@ def rhs_wind_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
         f, ft, fh, fla, flo = temperature_at_jit(wax, wval, t, y[IH], y[ILAT], y[ILON], hb)
         dt_k += f
         ddt_dh = fh
-        # the field's rate along the ground path, at the state's own air velocity
-        vh0 = y[IV] * math.cos(y[IGAM])
-        chi0 = crab_heading_jit(crs, vh0, we, wn) if crs == crs else y[ICHI]
-        rh0 = R_EARTH_M + geometric_altitude_jit(y[IH], dt_k)
-        ddt_dt = (ft + fla * (vh0 * math.cos(chi0) + wn) / rh0
-                  + flo * (vh0 * math.sin(chi0) + we) / (rh0 * math.cos(y[ILAT])))
+        rh = R_EARTH_M + geometric_altitude_jit(y[IH], dt_k)
+        if ft != 0.0 or fla != 0.0 or flo != 0.0:
+            # the field's rate along the ground path, at the state's own air velocity
+            vh0 = y[IV] * math.cos(y[IGAM])
+            if crs == crs:   # on a leg the ground track is the course
+                xw = we * math.cos(crs) - wn * math.sin(crs)
+                gs = (math.sqrt(max(vh0 * vh0 - xw * xw, 0.0))
+                      + we * math.sin(crs) + wn * math.cos(crs))
+                gn0 = gs * math.cos(crs)
+                ge0 = gs * math.sin(crs)
+            else:
+                gn0 = vh0 * math.cos(y[ICHI]) + wn
+                ge0 = vh0 * math.sin(y[ICHI]) + we
+            ddt_dt = ft + fla * gn0 / rh + flo * ge0 / (rh * math.cos(y[ILAT]))
+    else:
+        rh = R_EARTH_M + geometric_altitude_jit(y[IH], dt_k)
     v, dvdt, _, dgdt, _, lift, _, _, fuel, sg_, cg, dgdg, tau = _forces_jit(
         p, phase, rating, cmu, y, hb, dt_k, ddt_dh, ddt_dt)
-    rh = R_EARTH_M + geometric_altitude_jit(y[IH], dt_k)
     vh = v * cg
     if crs == crs:
         chi = crab_heading_jit(crs, vh, we, wn)

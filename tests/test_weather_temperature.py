@@ -267,3 +267,15 @@ def test_bad_fields_are_one_line_user_errors():
     Weather(temperature=TemperatureProfile((5000.0, 40000.0), (5.0, 60.0)))
     with pytest.raises(UserError, match=r"reaches -41\.0 K"):
         Weather(temperature=TemperatureProfile((0.0,), (-41.0,)))
+
+
+def test_wind_and_field_on_the_same_axes_pack_as_they_are():
+    """ERA5's u, v and t share their axes: the packed grid holds the three arrays
+    unchanged (no interpolation onto a union that is each grid itself)."""
+    w = _wgrid()
+    rng = np.random.default_rng(4)
+    t = TemperatureGrid(w.t_s, w.h_m, w.lat, w.lon, rng.normal(0, 4, w.u.shape))
+    axes, vals = Weather(w, temperature=t).packed()
+    assert np.array_equal(axes, w.packed()[0])
+    assert np.array_equal(vals[..., 0], w.u) and np.array_equal(vals[..., 1], w.v)
+    assert np.array_equal(vals[..., 2], t.dt_k)

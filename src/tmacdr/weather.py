@@ -341,10 +341,21 @@ class Weather:
             return temp.packed()
         axes = [_union_axis(a, b) for a, b in ((wind.t_s, temp.t_s), (wind.h_m, temp.h_m),
                                                (wind.lat, temp.lat), (wind.lon, temp.lon))]
-        mesh = np.meshgrid(*axes, indexing="ij")
-        u, v = wind.at(*mesh)
-        return _pack_axes(axes), np.ascontiguousarray(np.stack([u, v, temp.at(*mesh)],
-                                                               axis=-1))
+        mesh: list[np.ndarray] = []
+
+        def on_union(g: WindGrid | TemperatureGrid) -> bool:
+            return all(np.array_equal(a, b) for a, b in zip(axes, (g.t_s, g.h_m, g.lat,
+                                                                   g.lon)))
+
+        def points() -> list[np.ndarray]:
+            if not mesh:
+                mesh.extend(np.meshgrid(*axes, indexing="ij"))
+            return mesh
+
+        # a grid already on the union (ERA5's u, v, t share their axes) is taken as it is
+        u, v = (wind.u, wind.v) if on_union(wind) else wind.at(*points())
+        dt = temp.dt_k if on_union(temp) else temp.at(*points())
+        return _pack_axes(axes), np.ascontiguousarray(np.stack([u, v, dt], axis=-1))
 
     def wind_at(self, t_s: ArrayLike, h_m: ArrayLike, lat: ArrayLike, lon: ArrayLike
                 ) -> tuple[np.ndarray, np.ndarray]:

@@ -219,3 +219,13 @@ def test_the_documented_weather_example_loads_with_its_profiles_and_its_file(tmp
     assert np.allclose(g.dt_k[0, :, north, west], script["ANOMALY_K"], atol=1e-9)
     assert np.allclose(g.dt_k[1, :, north, west], script["ANOMALY_K"] + 1.0, atol=1e-9)
     assert np.allclose(w.wind.u[0, :, 0, 0], script["WESTERLY_MPS"])
+
+
+def test_check_fits_the_example_and_names_the_fields_range(capsys):
+    """`tmacdr check` flies the example in its field: every flight fits, and the header
+    gives the deviation's range over the profile's nodes (+3..+12 K)."""
+    from tmacdr.cli import main
+
+    assert main(["check", str(EXAMPLES / "barcelona-25r-weather.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "atmosphere ISA+3.0..+12.0 K, a field" in out and "every flight fits" in out

@@ -21,6 +21,7 @@ from ..intent import FlightIntent
 from ..predictor import ClosureError, RouteGeometryError, predict
 from ..scenario import load_scenario
 from ..units import m_to_ft, m_to_nm
+from ..weather import Weather
 
 
 def register(subparsers: Any) -> None:
@@ -88,8 +89,15 @@ def _fmt(x: float | None) -> str:
     return "-" if x is None or not math.isfinite(x) else f"{x:.2f}"
 
 
-def _deviation(dt_k: float) -> str:
-    """The header's note of a non-standard atmosphere (its altitudes: pressure altitudes)."""
+def _deviation(weather: Weather) -> str:
+    """The header's note of a non-standard atmosphere (its altitudes: pressure altitudes):
+    the constant, or the range of constant + field over the field's nodes."""
+    dt_k = weather.isa_deviation_k
+    if weather.has_temperature_field:
+        assert weather.temperature is not None
+        d = dt_k + weather.temperature.to_grid().dt_k
+        return (f"; atmosphere ISA{float(d.min()):+.1f}..{float(d.max()):+.1f} K, a field "
+                "(altitudes are pressure altitudes)")
     return f"; atmosphere ISA{dt_k:+g} K (altitudes are pressure altitudes)" if dt_k else ""
 
 
@@ -105,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
           f"{float(m_to_ft(sc.airspace.h_ils_m)):.0f} ft. Route: entry -> waypoints -> "
           "threshold (straight legs); needs: the nominal pattern from the entry state; "
           "slack: the free segment's length (negative: shortfall)"
-          + _deviation(sc.settings.weather.isa_deviation_k))
+          + _deviation(sc.settings.weather))
     print(f"{'id':<6} {'type':<5} {'route':<10} {'entry':<22} {'route NM':>8} {'needs NM':>8} "
           f"{'slack NM':>8}  free segment / problem")
     for r in rows:

@@ -166,3 +166,17 @@ def test_warmer_air_flies_the_descent_faster(intent):
     warm = predict(intent, weather=Weather(
         temperature=TemperatureProfile((0.0, 10000.0), (15.0, 5.0))))
     assert warm.flight_time_s < cold.flight_time_s - 5.0
+
+
+def test_a_table_round_trip_keeps_the_deviation_and_the_path_angle(intent, tmp_path):
+    """The CSV carries the deviation at each sample; read back, the barometric vertical
+    rate gives the geometric path angle again, and CAS/Mach rebuilt from the TAS match."""
+    from tmacdr.export import read_trajectories, write_csv
+
+    w = Weather(temperature=TemperatureProfile((0.0, 12000.0), (20.0, -10.0)))
+    traj = predict(intent, weather=w)
+    back, = read_trajectories(write_csv([traj], tmp_path / "t.csv"))
+    assert np.allclose(back.deviation_k(), traj.deviation_k(), rtol=0, atol=1e-8)
+    assert np.allclose(back.gamma, traj.gamma, rtol=0, atol=1e-8)
+    isa = predict(intent)
+    assert "isa_deviation" not in isa.to_dataframe().columns

@@ -132,7 +132,8 @@ class Trajectory:
         TAS and the heading). ``timestamp`` is ``epoch`` + t. The altitude is the
         predictor's pressure altitude and vertical_rate its rate (barometric, as ADS-B's):
         under an ISA deviation dT (``deviation_k()``) that is T_ISA/T times the geometric
-        V sin(gamma).
+        V sin(gamma). A flight in a non-standard atmosphere also gets the column
+        isa_deviation [K], the deviation at each sample (``deviation_k()``).
         """
         import pandas as pd
 
@@ -150,7 +151,7 @@ class Trajectory:
             vs = vs * atm.temperature(self.h) / atm.temperature(self.h, dt_k)
         start = cast("pd.Timestamp", pd.Timestamp(epoch))   # a date string is never NaT
         ts = start + pd.to_timedelta(self.t, unit="s")
-        return pd.DataFrame({
+        df = pd.DataFrame({
             "flight_id": self.flight_id,
             "typecode": self.typecode,
             "timestamp": ts,
@@ -168,6 +169,9 @@ class Trajectory:
             "distance": self.r,
             "segment": [self.segment_names[int(i)] for i in self.segment],
         })
+        if np.any(dt_k):
+            df["isa_deviation"] = dt_k
+        return df
 
     def __repr__(self) -> str:
         return (f"Trajectory({self.flight_id} {self.typecode}: {len(self)} samples, "

@@ -5,7 +5,8 @@ BlueSky (.scn, replay and intent modes).
   ``callsign``, ``icao24``, ``typecode``, ``timestamp`` (tz-aware UTC), ``latitude``,
   ``longitude`` [deg], ``altitude`` [ft], ``groundspeed`` [kt], ``track`` [deg],
   ``vertical_rate`` [ft/min], then our own ``t`` [s], ``tas``/``cas`` [kt], ``mach``,
-  ``mass`` [kg], ``distance`` [m], ``segment``, ``bank`` [deg]. A ``traffic.core.Traffic``
+  ``mass`` [kg], ``distance`` [m], ``segment``, ``bank`` [deg], and for a flight in a
+  non-standard atmosphere ``isa_deviation`` [K] at each sample. A ``traffic.core.Traffic``
   can be built from the file directly; :func:`trajectories_from_table` reads it back.
 - **GeoJSON** (RFC 7946): a FeatureCollection with one LineString per flight, positions
   ``[lon, lat, altitude_m]``, and Point features for the fixes and the runway threshold.

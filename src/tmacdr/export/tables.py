@@ -110,8 +110,10 @@ def trajectories_from_table(df: pd.DataFrame, epoch: str = EPOCH) -> list[Trajec
     ``vertical_rate``), one per flight id in order of appearance.
 
     Missing columns of ours are rebuilt: t from the timestamp, TAS from the groundspeed and
-    vertical rate (no wind), CAS and Mach from ISA, the distance by integrating the
-    groundspeed; the bank is 0 where unknown.
+    vertical rate (no wind), CAS and Mach from ISA (or ISA + ``isa_deviation`` [K] where
+    the table has that column, which then also turns the barometric vertical rate into
+    the geometric one of the path angle), the distance by integrating the groundspeed;
+    the bank is 0 where unknown.
     """
     import pandas as pd
 
@@ -131,10 +133,17 @@ def trajectories_from_table(df: pd.DataFrame, epoch: str = EPOCH) -> list[Trajec
         h = ft_to_m(g["altitude"].to_numpy(float))
         gs = kt_to_mps(g["groundspeed"].to_numpy(float))
         vs = fpm_to_mps(g["vertical_rate"].to_numpy(float))
+        dev = (g["isa_deviation"].to_numpy(float) if "isa_deviation" in g.columns
+               else None)
+        if dev is not None:
+            vs = vs * atm.temperature(h, dev) / atm.temperature(h)
+        dt_k = dev if dev is not None else 0.0
         gamma = np.arctan2(vs, gs)
         tas = kt_to_mps(g["tas"].to_numpy(float)) if "tas" in g.columns else np.hypot(gs, vs)
-        cas = kt_to_mps(g["cas"].to_numpy(float)) if "cas" in g.columns else atm.tas_to_cas(tas, h)
-        mach = g["mach"].to_numpy(float) if "mach" in g.columns else atm.tas_to_mach(tas, h)
+        cas = (kt_to_mps(g["cas"].to_numpy(float)) if "cas" in g.columns
+               else atm.tas_to_cas(tas, h, dt_k))
+        mach = (g["mach"].to_numpy(float) if "mach" in g.columns
+                else atm.tas_to_mach(tas, h, dt_k))
         mass = g["mass"].to_numpy(float) if "mass" in g.columns else np.full(t.shape, np.nan)
         if "distance" in g.columns:
             r = g["distance"].to_numpy(float)
@@ -151,7 +160,7 @@ def trajectories_from_table(df: pd.DataFrame, epoch: str = EPOCH) -> list[Trajec
             h=h, tas=tas, cas=cas, mach=mach, gamma=gamma,
             chi=np.mod(deg_to_rad(g["track"].to_numpy(float)), 2 * np.pi), mass=mass, r=r,
             segment=np.array([index[s] for s in seg_col], dtype=np.int64), bank=bank,
-            segment_names=names, info={"source": "table"}))
+            segment_names=names, info={"source": "table"}, isa_deviation_k=dev))
     return out
 
 

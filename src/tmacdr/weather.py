@@ -24,9 +24,10 @@ Temperature-deviation fields [K] (``TemperatureModel``), on the same axes:
 
 The models live in ``weather_fields`` and are re-exported here. Every model becomes a
 grid for the compiled kernels (``to_grid``), so a constant and a profile are the one- and
-few-node special cases of the grid and the kernels have one interpolant. ``Weather.packed`` gives the kernels' array: None in still air without a
-field (the original path), the wind's (u, v) grid unchanged without a field, else
-(u, v, dT field) on the union of both grids' axes. Zero wind and no field (``Weather()``)
+few-node special cases of the grid and the kernels have one interpolant.
+``Weather.packed`` gives the kernels' array: None in still air without a field (the
+original path), the wind's (u, v) grid unchanged without a field, else (u, v, dT field)
+on the union of both grids' axes. Zero wind and no field (``Weather()``)
 is the still-air predictor exactly.
 
 Perturbing (Monte Carlo, forecast errors): ``weather.plus_wind(du, dv)`` adds a constant

@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 from collections.abc import Callable
 from typing import Any, TextIO
+import gc
 import hashlib
 import os
 import shutil
@@ -72,12 +73,46 @@ def prepare(root: Path, base: Path, keep: int = KEEP_CACHES) -> Path | None:
 
 
 def configure() -> None:
-    """Point numba's cache at the current sources' directory (called on import)."""
+    """Point numba's cache at the current sources' directory and pause the garbage
+    collector while numba compiles tmacdr's kernels (called on import)."""
     import numba
 
     path = prepare(Path(__file__).parent, cache_base())
     if path is not None:
         numba.config.CACHE_DIR = str(path)  # type: ignore[attr-defined]
+    event.register("numba:compile", _CollectorPause())
+
+
+def _ours(ev: Any) -> bool:
+    disp = ev.data.get("dispatcher")
+    return getattr(getattr(disp, "py_func", None), "__module__", "").startswith("tmacdr.")
+
+
+class _CollectorPause(Listener):
+    """Pauses Python's cyclic garbage collector while numba compiles a tmacdr kernel and
+    what it calls (outermost compile only; resumed, if it ran, when that compile ends).
+    numba's compiler makes and drops hundreds of thousands of objects, and the collector
+    kept traversing them: 0.5 s of a fresh installation's 8 s first compile (at the cost
+    of about 60 MB more memory until the collector next runs)."""
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.resume = False
+
+    def on_start(self, event: Any) -> None:
+        if self.depth == 0:
+            if not _ours(event):
+                return
+            self.resume = gc.isenabled()
+            gc.disable()
+        self.depth += 1
+
+    def on_end(self, event: Any) -> None:
+        if self.depth == 0:
+            return
+        self.depth -= 1
+        if self.depth == 0 and self.resume:
+            gc.enable()
 
 
 class _Announcer(Listener):
@@ -128,10 +163,27 @@ def announce_compilation(stream: TextIO, only_on_terminal: bool = True
     return event.install_listener("numba:compile", _Announcer(stream))
 
 
+def kernel(fn: Callable[..., Any]) -> Any:
+    """``njit(cache=True)`` without the C-callable wrapper numba otherwise compiles for
+    every function (its ``no_cfunc_wrapper`` flag): it serves only first-class function
+    arguments, which tmacdr never uses, and the wrappers were about 8 % of a fresh
+    installation's first compile."""
+    return njit(cache=True, no_cfunc_wrapper=True)(fn)  # type: ignore[call-overload]
+
+
 def hot_kernel(fn: Callable[..., Any]) -> Any:
-    """``njit(cache=True)`` without numba's reference counting (its ``_nrt=False`` flag),
+    """``kernel`` without numba's reference counting (its ``_nrt=False`` flag),
     for the predictor's innermost kernels: they allocate nothing and keep no reference
     past the call, and the atomic increments and decrements of every array argument at
     every call were most of a pass (issue 11: 0.25 -> 0.15 ms for integrate's kernels)."""
-    return njit(cache=True, _nrt=False)(fn)  # type: ignore[call-overload]
+    return njit(cache=True, _nrt=False, no_cfunc_wrapper=True)(fn)  # type: ignore[call-overload]
+
+
+def inner_kernel(fn: Callable[..., Any]) -> Any:
+    """``hot_kernel`` without the CPython entry point either (``no_cpython_wrapper``), for
+    private kernels that only other kernels call: unboxing their bundles and arrays from
+    Python objects was compiled for every one of them and never run. Calling one from
+    Python is not possible (the process would crash)."""
+    return njit(cache=True, _nrt=False, no_cfunc_wrapper=True,  # type: ignore[call-overload]
+                no_cpython_wrapper=True)(fn)
 

@@ -28,8 +28,9 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from numba import njit, vectorize
+from numba import vectorize
 
+from ._numba_cache import kernel
 from .constants import (
     G0,
     H_TROP_M,
@@ -47,7 +48,7 @@ _MU = (KAPPA - 1.0) / KAPPA  # the paper's k in Eq. (20)
 _EXP_TROP = -G0 / (LAPSE_K_PER_M * R_AIR)  # p/p0 = (T/T0)^_EXP_TROP in the troposphere
 
 
-@njit(cache=True)
+@kernel
 def temperature_jit(h_m: float, dt_k: float = 0.0) -> float:
     """Temperature [K] at pressure altitude h [m]: T_ISA(h) + dT."""
     if h_m < H_TROP_M:
@@ -55,7 +56,7 @@ def temperature_jit(h_m: float, dt_k: float = 0.0) -> float:
     return T_TROP_K + dt_k
 
 
-@njit(cache=True)
+@kernel
 def dtemperature_dh_jit(h_m: float) -> float:
     """dT/dHp [K/m] (ISA's lapse rate, whatever the deviation)."""
     if h_m < H_TROP_M:
@@ -63,7 +64,7 @@ def dtemperature_dh_jit(h_m: float) -> float:
     return 0.0
 
 
-@njit(cache=True)
+@kernel
 def pressure_jit(h_m: float) -> float:
     """Pressure [Pa] at pressure altitude h [m] (ISA's, by definition of Hp)."""
     if h_m < H_TROP_M:
@@ -71,37 +72,37 @@ def pressure_jit(h_m: float) -> float:
     return P_TROP_PA * math.exp(-G0 * (h_m - H_TROP_M) / (R_AIR * T_TROP_K))
 
 
-@njit(cache=True)
+@kernel
 def density_jit(h_m: float, dt_k: float = 0.0) -> float:
     """Density [kg/m^3]: p / (R T)."""
     return pressure_jit(h_m) / (R_AIR * temperature_jit(h_m, dt_k))
 
 
-@njit(cache=True)
+@kernel
 def sound_speed_jit(h_m: float, dt_k: float = 0.0) -> float:
     """Speed of sound [m/s]."""
     return math.sqrt(KAPPA * R_AIR * temperature_jit(h_m, dt_k))
 
 
-@njit(cache=True)
+@kernel
 def mach_to_tas_jit(mach: float, h_m: float, dt_k: float = 0.0) -> float:
     """TAS [m/s] of a Mach number at altitude h: Eq. (19)."""
     return mach * math.sqrt(KAPPA * R_AIR * temperature_jit(h_m, dt_k))
 
 
-@njit(cache=True)
+@kernel
 def tas_to_mach_jit(tas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     """Mach number of a TAS [m/s] at altitude h."""
     return tas_mps / math.sqrt(KAPPA * R_AIR * temperature_jit(h_m, dt_k))
 
 
-@njit(cache=True)
+@kernel
 def _impact_ratio(cas_mps: float) -> float:
     """(1 + k/2 rho0/p0 CAS^2)^(1/k) - 1: the impact pressure over p0 of a CAS."""
     return (1.0 + 0.5 * _MU * RHO0 / P0_PA * cas_mps * cas_mps) ** (1.0 / _MU) - 1.0
 
 
-@njit(cache=True)
+@kernel
 def cas_to_tas_jit(cas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     """TAS [m/s] of a CAS [m/s] at altitude h: Eq. (20)."""
     theta = temperature_jit(h_m, dt_k)
@@ -110,7 +111,7 @@ def cas_to_tas_jit(cas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     return math.sqrt(2.0 / _MU * R_AIR * theta * (x ** _MU - 1.0))
 
 
-@njit(cache=True)
+@kernel
 def tas_to_cas_jit(tas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     """CAS [m/s] of a TAS [m/s] at altitude h: the inverse of Eq. (20)."""
     theta = temperature_jit(h_m, dt_k)
@@ -120,26 +121,26 @@ def tas_to_cas_jit(tas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     return math.sqrt(2.0 / _MU * P0_PA / RHO0 * (x ** _MU - 1.0))
 
 
-@njit(cache=True)
+@kernel
 def mach_to_cas_jit(mach: float, h_m: float) -> float:
     """CAS [m/s] of a Mach number at pressure altitude h (both are functions of the
     impact pressure over p: no temperature; evaluated through ISA's TAS)."""
     return tas_to_cas_jit(mach_to_tas_jit(mach, h_m, 0.0), h_m, 0.0)
 
 
-@njit(cache=True)
+@kernel
 def cas_to_mach_jit(cas_mps: float, h_m: float) -> float:
     """Mach number of a CAS [m/s] at pressure altitude h (no temperature, as above)."""
     return tas_to_mach_jit(cas_to_tas_jit(cas_mps, h_m, 0.0), h_m, 0.0)
 
 
-@njit(cache=True)
+@kernel
 def isa_jit(h_m: float, dt_k: float) -> tuple[float, float, float]:
     """(T [K], dT/dHp [K/m], p [Pa]) at pressure altitude h, with a single power or exp."""
     return isa_branch_jit(h_m, h_m, dt_k)
 
 
-@njit(cache=True)
+@kernel
 def isa_branch_jit(h_m: float, h_branch: float, dt_k: float) -> tuple[float, float, float]:
     """isa_jit with the layer (troposphere or stratosphere) chosen at h_branch: the
     integrator holds the layer over a step, so that no step straddles the tropopause's
@@ -151,14 +152,14 @@ def isa_branch_jit(h_m: float, h_branch: float, dt_k: float) -> tuple[float, flo
             P_TROP_PA * math.exp(-G0 * (h_m - H_TROP_M) / (R_AIR * T_TROP_K)))
 
 
-@njit(cache=True)
+@kernel
 def altitude_ratio_jit(theta: float, dt_k: float) -> float:
     """dHp/dz = T_ISA / T at temperature theta [K] (1.0 exactly at dT = 0): the pressure
     altitude rate over the geometric one."""
     return (theta - dt_k) / theta
 
 
-@njit(cache=True)
+@kernel
 def geometric_altitude_jit(h_m: float, dt_k: float) -> float:
     """Geometric (geopotential) altitude z [m] of pressure altitude h, sea-level pressure
     standard: z = Hp + dT/L ln(T_ISA(Hp)/T0) in the troposphere (the integral of
@@ -171,7 +172,7 @@ def geometric_altitude_jit(h_m: float, dt_k: float) -> float:
     return z_trop + (1.0 + dt_k / T_TROP_K) * (h_m - H_TROP_M)
 
 
-@njit(cache=True)
+@kernel
 def pressure_altitude_jit(z_m: float, dt_k: float) -> float:
     """Pressure altitude [m] of a geometric altitude z (the inverse of
     geometric_altitude_jit, by Newton's method on dz/dHp = T / T_ISA)."""
@@ -187,13 +188,13 @@ def pressure_altitude_jit(z_m: float, dt_k: float) -> float:
     return hp
 
 
-@njit(cache=True)
+@kernel
 def impact_ratio_jit(cas_mps: float) -> float:
     """Impact pressure over p0 of a CAS: constant along a constant-CAS law."""
     return _impact_ratio(cas_mps)
 
 
-@njit(cache=True)
+@kernel
 def cas_law_jit(cas_mps: float, h_m: float, dt_k: float = 0.0) -> tuple[float, float]:
     """(V, dV/dz) of the constant-CAS speed law V_C(h) of Eq. (20) [m/s, 1/s] at pressure
     altitude h, the derivative over the geometric altitude z.
@@ -205,7 +206,7 @@ def cas_law_jit(cas_mps: float, h_m: float, dt_k: float = 0.0) -> tuple[float, f
     return cas_law_isa_jit(_impact_ratio(cas_mps), theta, dtheta, p)
 
 
-@njit(cache=True)
+@kernel
 def cas_law_isa_jit(q: float, theta: float, dtheta: float, p: float) -> tuple[float, float]:
     """(V, dV/dz) of the constant-CAS law from its impact ratio q, the temperature theta,
     its gradient dtheta = dT/dz over the geometric altitude and the pressure p."""
@@ -219,7 +220,7 @@ def cas_law_isa_jit(q: float, theta: float, dtheta: float, p: float) -> tuple[fl
     return v, 0.5 * dv2 / v
 
 
-@njit(cache=True)
+@kernel
 def mach_law_jit(mach: float, h_m: float, dt_k: float = 0.0) -> tuple[float, float]:
     """(V, dV/dz) of the constant-Mach speed law V_M(h) of Eq. (19) [m/s, 1/s] at pressure
     altitude h, the derivative over the geometric altitude (dT/dz = L T_ISA / T)."""
@@ -229,7 +230,7 @@ def mach_law_jit(mach: float, h_m: float, dt_k: float = 0.0) -> tuple[float, flo
     return mach * a, mach * a * 0.5 * dtheta / theta
 
 
-@njit(cache=True)
+@kernel
 def pressure_to_altitude_jit(p_pa: float) -> float:
     """Pressure altitude [m] of a pressure p [Pa] (the ISA altitude with that pressure)."""
     if p_pa > P_TROP_PA:
@@ -237,7 +238,7 @@ def pressure_to_altitude_jit(p_pa: float) -> float:
     return H_TROP_M - R_AIR * T_TROP_K / G0 * math.log(p_pa / P_TROP_PA)
 
 
-@njit(cache=True)
+@kernel
 def crossover_altitude_jit(cas_mps: float, mach: float) -> float:
     """Transition altitude h_TR [m] where the CAS and the Mach give the same TAS (Eqs. 4,
     9): a pressure altitude, the same at every temperature deviation (both speeds are

@@ -24,9 +24,9 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numba import njit
 
 from . import atmosphere as atm
+from ._numba_cache import kernel
 from .constants import R_EARTH_M
 from .dynamics import integrate as ig
 from .dynamics.bundles import Memory, Output, RouteArrays, State
@@ -76,7 +76,7 @@ class PredictorSettings:
     max_closure_iterations: int = 30
 
 
-@njit(cache=True)
+@kernel
 def _cas_mach(v, h, dt_k):
     """CAS and Mach of the samples at their ISA deviations ``dt_k`` [K] (the integrator's
     scalar kernels: no ufunc to compile)."""
@@ -103,11 +103,6 @@ def _threshold_deviation(weather: Weather, intent: FlightIntent) -> float:
             return new
         dt = new
     return dt
-
-
-@njit(cache=True)
-def _begin(p, program, ci, cf, y, wind):
-    ig._begin_phase(p, program, ci, cf, y, wind)
 
 
 class _Run:
@@ -182,7 +177,7 @@ class _Run:
                 cf[ig.C_T] = self.intent.entry.t_s
                 cf[ig.C_TOUT] = self.intent.entry.t_s + s.dt_output_s
                 ci[ig.C_NPHASE] = rows.shape[0]
-                _begin(self.p, rows, ci, cf, y, self.wind)
+                ig._begin_phase(self.p, rows, ci, cf, y, self.wind)
             status = ig.fly(self.p, rows, self.route_arrays, self.intent.bank_rad, dts,
                             State(ci, cf, y), self.out, self.memory, s.turn_tol_m,
                             self.stats, self.diag, self.wind)

@@ -20,9 +20,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-from .._numba_cache import hot_kernel
+from .._numba_cache import hot_kernel, kernel
 
 from ..atmosphere import pressure_jit, temperature_jit
 from ..constants import KAPPA, P0_PA, T0_K
@@ -48,14 +47,14 @@ _FT = FT_M    # BADA 3's coefficients are in ft and kt
 _KT = KT_MPS
 
 
-@njit(cache=True)
+@kernel
 def paper_lapse_jit(mach: float, h_m: float, dt_k: float = 0.0) -> float:
     """T / T_SL,RATE of Eqs. (B1)-(B2) at a Mach number and altitude, deviation dT."""
     return paper_lapse_isa_jit(mach, pressure_jit(h_m) / P0_PA,
                                temperature_jit(h_m, dt_k) / T0_K)
 
 
-@njit(cache=True)
+@kernel
 def paper_lapse_isa_jit(mach: float, delta: float, theta: float) -> float:
     """T / T_SL,RATE of Eqs. (B1)-(B2) from the pressure and temperature ratios."""
     ram = (1.0 + 0.5 * (KAPPA - 1.0) * mach * mach) ** (KAPPA / (KAPPA - 1.0))

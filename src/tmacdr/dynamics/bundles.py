@@ -51,7 +51,7 @@ class Memory(NamedTuple):
 
 
 class Lateral(NamedTuple):
-    """The lateral stop of a call of ``advance``: ``kind`` 0 (route distance ``target``
+    """The lateral stop of a call of ``integrate._advance``: ``kind`` 0 (route distance ``target``
     [m]), 1 (heading or ground track ``target`` [rad], turning in direction ``tdir``) or
     2 (none). ``kind`` must be an int64 (numba compiles once per literal value)."""
 

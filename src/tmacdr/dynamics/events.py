@@ -14,11 +14,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..aircraft.model import P_HP_DES_M, P_THRUST_LAW
 from ..constants import H_TROP_M
-from .._numba_cache import hot_kernel
+from .._numba_cache import hot_kernel, inner_kernel, kernel
 from .scheme import _hermite, _rhs, step_jit
 from .segments import (
     F_STOP,
@@ -38,7 +37,7 @@ from .segments import (
 from .wind import wind_at_jit
 
 
-@njit(cache=True)
+@kernel
 def _wrap(a: float) -> float:
     """Angle wrapped to (-pi, pi]."""
     two_pi = 2.0 * math.pi
@@ -46,7 +45,7 @@ def _wrap(a: float) -> float:
     return a
 
 
-@hot_kernel
+@inner_kernel
 def _lateral_g(lat, y, t: float, wind) -> float:
     """Lateral stop function of ``lat`` (bundles.Lateral): >= 0 once reached. kind 0:
     distance r; 1: heading (in still air), or the ground track (in wind); 2: none."""
@@ -65,7 +64,7 @@ def _lateral_g(lat, y, t: float, wind) -> float:
     return -1.0
 
 
-@hot_kernel
+@inner_kernel
 def _event_g(event, ph, y, t, wind) -> float:
     """Stop function of ``event`` (bundles.Event) of phase ``ph``: >= 0 once reached."""
     if event.ev == 0:
@@ -91,7 +90,7 @@ def switch_altitude_jit(p: np.ndarray, h: float) -> float:
     return h_sw
 
 
-@hot_kernel
+@inner_kernel
 def _locate(fc, y, f0, a0, h, expo, ynew, f1, event, g0, g1, ytry, ftry, scratch, stats, t,
             wind):
     """(tau, a): the step length tau in (0, h] at which ``event`` (bundles.Event) of the

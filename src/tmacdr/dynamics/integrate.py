@@ -22,12 +22,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..aircraft.thrust import RATING_IDLE, RATING_MCRZ
 from ..atmosphere import tas_to_cas_jit, tas_to_mach_jit
 from ..constants import G0, R_EARTH_M
-from .._numba_cache import hot_kernel
+from .._numba_cache import hot_kernel, inner_kernel, kernel
 from ..geodesy import rhumb_offsets_jit
 from .bundles import Event, Forces, Lateral, Memory, Output, RouteArrays, State
 from .events import _event_g, _lateral_g, _locate, switch_altitude_jit
@@ -141,7 +140,7 @@ def _begin_phase(p, program, ci, cf, y, wind) -> None:
         ci[C_PHASE] += 1
 
 
-@hot_kernel
+@inner_kernel
 def _record(ci, t, y, bank, out) -> bool:
     """Append a sample to ``out`` (bundles.Output); False if the buffers are full."""
     T = out.T
@@ -159,7 +158,7 @@ def _record(ci, t, y, bank, out) -> bool:
     return True
 
 
-@hot_kernel
+@inner_kernel
 def _hold_track(y, t, wind, crs) -> None:
     """On a leg in wind, the state's heading is the crab heading there (for the output;
     the right-hand side computes it itself)."""
@@ -168,7 +167,7 @@ def _hold_track(y, t, wind, crs) -> None:
         y[ICHI] = crab_heading_jit(crs, y[IV] * math.cos(y[IGAM]), we, wn)
 
 
-@hot_kernel
+@inner_kernel
 def _emit(ci, cf, dt_out, t_end, y0, f0, y1, f1, h, bank, out, tmp, wind, crs) -> bool:
     """Record the output-grid samples strictly inside the step (t_end - h, t_end) from its
     Hermite interpolant into ``out`` (bundles.Output); False if the buffers are full."""
@@ -213,8 +212,8 @@ def _emit(ci, cf, dt_out, t_end, y0, f0, y1, f1, h, bank, out, tmp, wind, crs) -
     return True
 
 
-@hot_kernel
-def advance(p: np.ndarray, program: np.ndarray, state: State, bank: float, lat: Lateral,
+@inner_kernel
+def _advance(p: np.ndarray, program: np.ndarray, state: State, bank: float, lat: Lateral,
             dts: np.ndarray, out: Output, work: np.ndarray, stats: np.ndarray, crs: float,
             wind: tuple[np.ndarray, np.ndarray] | None) -> int:
     """Integrate at a bank angle until the lateral stop (returns 0), the end of the
@@ -345,7 +344,7 @@ def advance(p: np.ndarray, program: np.ndarray, state: State, bank: float, lat: 
             return 0
 
 
-@hot_kernel
+@inner_kernel
 def _save(ci, cf, y, si, sf, sy):
     for i in range(ci.shape[0]):
         si[i] = ci[i]
@@ -355,7 +354,7 @@ def _save(ci, cf, y, si, sf, sy):
         sy[i] = y[i]
 
 
-@njit(cache=True)
+@kernel
 def fly(p: np.ndarray, program: np.ndarray, route: RouteArrays, bank_abs: float,
         dts: np.ndarray, state: State, out: Output, memory: Memory, turn_tol_m: float,
         stats: np.ndarray, diag: np.ndarray,
@@ -395,7 +394,7 @@ def fly(p: np.ndarray, program: np.ndarray, route: RouteArrays, bank_abs: float,
     nan = math.nan
     work = np.empty((_N_WORK, N_STATE))
     # the lateral stop kinds as typed integers: integer literals would make numba compile
-    # advance (and everything it calls) once per literal value
+    # _advance (and everything it calls) once per literal value
     lat_dist = np.int64(0)
     lat_heading = np.int64(1)
     lat_none = np.int64(2)
@@ -412,12 +411,12 @@ def fly(p: np.ndarray, program: np.ndarray, route: RouteArrays, bank_abs: float,
         along, _ = rhumb_offsets_jit(y[ILAT], y[ILON], wlat[nxt], wlon[nxt], course[leg], R_EARTH_M)
         d_rem = -along                    # distance still to fly to waypoint nxt
         if leg == nlegs - 1:
-            return advance(p, program, state, 0.0, Lateral(lat_none, 0.0, 0.0), dts, out,
+            return _advance(p, program, state, 0.0, Lateral(lat_none, 0.0, 0.0), dts, out,
                            work, stats, course[leg], wind)
         dchi = turn[leg]
         r_leg0 = y[IR]
         if abs(dchi) < 1e-9:
-            st = advance(p, program, state, 0.0, Lateral(lat_dist, r_leg0 + d_rem, 0.0), dts,
+            st = _advance(p, program, state, 0.0, Lateral(lat_dist, r_leg0 + d_rem, 0.0), dts,
                          out, work, stats, course[leg], wind)
             if st != 0:
                 return st
@@ -434,7 +433,7 @@ def fly(p: np.ndarray, program: np.ndarray, route: RouteArrays, bank_abs: float,
         tdir = 1.0 if dchi > 0.0 else -1.0
         while True:
             # fly straight to a checkpoint before the earliest turn start considered
-            st = advance(p, program, state, 0.0, Lateral(lat_dist, r_leg0 + d_rem - d_max, 0.0),
+            st = _advance(p, program, state, 0.0, Lateral(lat_dist, r_leg0 + d_rem - d_max, 0.0),
                          dts, out, work, stats, course[leg], wind)
             if st != 0:
                 return st
@@ -447,11 +446,11 @@ def fly(p: np.ndarray, program: np.ndarray, route: RouteArrays, bank_abs: float,
                 stats[2] += 1
                 d = min(max(d, 0.0), d_max)
                 _save(si, sf, sy, ci, cf, y)
-                st = advance(p, program, state, 0.0, Lateral(lat_dist, r_leg0 + d_rem - d, 0.0),
+                st = _advance(p, program, state, 0.0, Lateral(lat_dist, r_leg0 + d_rem - d, 0.0),
                              dts, out, work, stats, course[leg], wind)
                 if st != 0:
                     return st
-                st = advance(p, program, state, bank, Lateral(lat_heading, course[nxt], tdir),
+                st = _advance(p, program, state, bank, Lateral(lat_heading, course[nxt], tdir),
                              dts, out, work, stats, nan, wind)
                 if st != 0:
                     return st

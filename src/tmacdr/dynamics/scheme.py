@@ -17,10 +17,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..constants import G0
-from .._numba_cache import hot_kernel
+from .._numba_cache import hot_kernel, inner_kernel, kernel
 from .bundles import Forces
 from .segments import (
     ICHI,
@@ -36,7 +35,7 @@ from .segments import (
 )
 
 
-@njit(cache=True)
+@kernel
 def phi1234_jit(z: float) -> tuple[float, float, float, float]:
     """(phi1, phi2, phi3, phi4)(z), phi_k(z) = (e^z - sum_{j<k} z^j / j!) / z^k, by their
     Taylor series near 0 (where the closed forms cancel) and the recurrence
@@ -61,7 +60,7 @@ def phi1234_jit(z: float) -> tuple[float, float, float, float]:
     return p1, p2, p3, p4
 
 
-@hot_kernel
+@inner_kernel
 def _rhs(fc, y, dy, hb, t, wind) -> float:
     """The right-hand side for the forces ``fc`` (bundles.Forces) in still air (``wind``
     None: the original equations, bit for bit) or in the wind of ``wind`` = (axes, values)
@@ -168,7 +167,7 @@ def step_jit(fc: Forces, y: np.ndarray, f0: np.ndarray, a0: float, h: float, exp
         out[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-@hot_kernel
+@inner_kernel
 def _hermite(y0, f0, y1, f1, h, theta, out) -> None:
     """The cubic Hermite interpolant of a step at the fraction theta of its length."""
     t2 = theta * theta

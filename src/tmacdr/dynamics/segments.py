@@ -48,9 +48,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-from .._numba_cache import hot_kernel
+from .._numba_cache import hot_kernel, inner_kernel, kernel
 
 from ..aircraft.drag import drag_coefficient_jit, lift_coefficient_for_drag_jit
 from ..aircraft.fuel import FUEL_IDLE, FUEL_NOMINAL, fuel_flow_jit
@@ -118,7 +117,7 @@ def speed_law_jit(law: int, speed: float, h: float, dt_k: float = 0.0) -> tuple[
     return cas_law_jit(speed, h, dt_k)
 
 
-@njit(cache=True)
+@kernel
 def forces_jit(p: np.ndarray, phase: np.ndarray, rating: int, bank: float, y: np.ndarray
                ) -> tuple[float, float, float, float, float, float, float, float, float]:
     """The controls of a phase solved from its flight constraints (Appendix A).
@@ -130,7 +129,7 @@ def forces_jit(p: np.ndarray, phase: np.ndarray, rating: int, bank: float, y: np
     return v, dvdt, gamma, dgdt, thrust, lift, drag, mach, fuel
 
 
-@hot_kernel
+@inner_kernel
 def _forces_jit(p, phase, rating: int, cmu: float, y, hb: float, dt_k: float,
                 ddt_dh: float, ddt_dt: float):
     """forces_jit given cos(bank), also returning sin and cos of gamma and the derivative
@@ -217,7 +216,7 @@ def _forces_jit(p, phase, rating: int, cmu: float, y, hb: float, dt_k: float,
     return v, dvdt, gamma, dgdt, thrust, lift, drag, mach, fuel, sg_, cg, dgdg, tau
 
 
-@njit(cache=True)
+@kernel
 def rhs_jit(p: np.ndarray, phase: np.ndarray, rating: int, bank: float, y: np.ndarray,
             dy: np.ndarray) -> None:
     """dy/dt of Eq. (17) + Eq. (21) in a phase at a bank angle [rad] (writes into dy).
@@ -247,7 +246,7 @@ def rhs_trig_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
     return dgdg
 
 
-@njit(cache=True)
+@kernel
 def crab_heading_jit(crs: float, vh: float, we: float, wn: float) -> float:
     """The air heading [rad] whose ground track is the course crs in a wind (we, wn)
     [m/s east, north] at horizontal airspeed vh: crs - asin(crosswind / vh)."""
@@ -311,7 +310,7 @@ def rhs_wind_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
     return dgdg
 
 
-@njit(cache=True)
+@kernel
 def initial_descent_gamma_jit(p: np.ndarray, phase: np.ndarray, h: float, m: float,
                               bank: float, dt_k: float, ddt_dh: float) -> float:
     """Initial gamma of a speed-law descent from the normal-force equation without

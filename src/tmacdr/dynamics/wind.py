@@ -10,12 +10,11 @@ axis the value at its nearest edge is used; an axis of one node is constant.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from .._numba_cache import hot_kernel
+from .._numba_cache import hot_kernel, inner_kernel, kernel
 
 
-@hot_kernel
+@inner_kernel
 def _bracket(axes, start: int, n: int, x: float):
     """(index i, weight w) with x between node i and i+1 at weight w, clamped."""
     if n == 1 or x <= axes[start]:
@@ -34,7 +33,7 @@ def _bracket(axes, start: int, n: int, x: float):
     return lo, (x - x0) / (axes[start + lo + 1] - x0)
 
 
-@hot_kernel
+@inner_kernel
 def _bracket_slope(axes, start: int, n: int, x: float):
     """_bracket and 1/(x_{i+1} - x_i): the weight's derivative, 0 where the value is
     held constant (an axis of one node, or x beyond an edge; on an edge node, the slope of
@@ -45,7 +44,7 @@ def _bracket_slope(axes, start: int, n: int, x: float):
     return i, w, 1.0 / (axes[start + i + 1] - axes[start + i])
 
 
-@hot_kernel
+@inner_kernel
 def _bracket_branch(axes, start: int, n: int, x: float, xb: float):
     """(i, w, 1/dx) of the interval that holds xb, at x: the linear piece of xb extended
     to x (x and xb apart by at most a step), so that a step sees one smooth piece; held
@@ -151,7 +150,7 @@ def wind_at_jit(axes: np.ndarray, vals: np.ndarray, t: float, h: float, lat: flo
     return u, v
 
 
-@njit(cache=True)
+@kernel
 def wind_at_points(axes: np.ndarray, vals: np.ndarray, t: np.ndarray, h: np.ndarray,
                    lat: np.ndarray, lon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(u, v) [m/s] at arrays of points (wind_at_jit at each)."""
@@ -163,7 +162,7 @@ def wind_at_points(axes: np.ndarray, vals: np.ndarray, t: np.ndarray, h: np.ndar
     return u, v
 
 
-@njit(cache=True)
+@kernel
 def temperature_at_points(axes: np.ndarray, vals: np.ndarray, t: np.ndarray, h: np.ndarray,
                           lat: np.ndarray, lon: np.ndarray) -> np.ndarray:
     """The temperature-deviation field [K] at arrays of points (temperature_at_jit at each;

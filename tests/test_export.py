@@ -522,3 +522,33 @@ def test_intent_export_fails_loudly_when_a_route_waypoint_is_lost(c):
         pytest.skip("same route")
     with pytest.raises(UserError, match="would lose waypoint"):
         ex.bluesky_intent(c.intents, wrong, _types(c), c.d_s_m, c.h_s_m, c.name)
+
+
+def test_bluesky_intent_carries_the_wind_and_says_what_bluesky_cannot():
+    """The intents' wind as BlueSky WIND commands (FROM direction, kt, altitudes in ft),
+    a constant at one point; a temperature deviation is said in a comment (BlueSky flies
+    ISA); still air writes none of it."""
+    import dataclasses
+
+    from _arrivals import RUNWAY, arrival
+    from tmacdr.predictor import predict
+    from tmacdr.weather import ConstantWind, Weather, WindProfile
+
+    calm = arrival()
+    w = Weather(ConstantWind.from_direction(270.0, 20.0), isa_deviation_k=10.0)
+    windy = dataclasses.replace(calm, weather=w)
+    text = ex.bluesky_intent([windy], [predict(windy)], runway=RUNWAY)
+    wind = [ln for ln in text.splitlines() if ">WIND " in ln]
+    assert len(wind) == 1
+    f = wind[0].split(">WIND ")[1].split()
+    assert [float(x) for x in f[:2]] == pytest.approx([40.522107, -3.574772])
+    assert float(f[2]) == pytest.approx(270.0) and float(f[3]) == pytest.approx(20.0 / 0.514444, abs=0.01)
+    assert "BlueSky flies ISA" in text
+    prof = Weather(WindProfile((0.0, 3048.0), (0.0, 10.0), (-5.0, 0.0)))
+    text = ex.bluesky_intent([dataclasses.replace(calm, weather=prof)], [predict(calm)], runway=RUNWAY)
+    f = [ln for ln in text.splitlines() if ">WIND " in ln][0].split(">WIND ")[1].split()
+    # 0 ft: from the north (v = -5 m/s); 10,000 ft: from the west (u = +10 m/s)
+    assert [float(x) for x in f[2:]] == pytest.approx([0.0, 0.0, 5 / 0.514444, 10000.0, 270.0,
+                                                        10 / 0.514444], abs=0.01)
+    plain = ex.bluesky_intent([calm], [predict(calm)], runway=RUNWAY)
+    assert ">WIND" not in plain and "ISA" not in plain

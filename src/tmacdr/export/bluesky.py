@@ -14,6 +14,7 @@ from ..trajectory import Trajectory
 
 if TYPE_CHECKING:
     from ..intent import Runway
+    from ..weather import Weather
 from ..units import m_to_ft, m_to_nm, mps_to_fpm, mps_to_kt, rad_to_deg
 
 # Segments of the predictor's programs flown on a Mach law (the rest fly a CAS law).
@@ -62,6 +63,49 @@ def _header(mode: str, name: str, offset: float, d_s_m: float, h_s_m: float,
         cmds.append(f"PAN {rad_to_deg(runway.threshold_lat):.6f} {rad_to_deg(runway.threshold_lon):.6f}")
     rows += [(0.0, -100 + k, f"{bluesky_time(0.0)}>{c}") for k, c in enumerate(cmds)]
     return rows
+
+
+def bluesky_wind(weather: Weather | None, t_s: float, at: tuple[float, float]
+                 ) -> list[str]:
+    """BlueSky ``WIND`` commands of the weather's wind at time t_s [s] (BlueSky's wind is
+    steady): one per horizontal node of the wind grid, ``WIND lat lon`` then, per altitude
+    node, the altitude [ft] (the pressure altitude: BlueSky flies ISA), the direction the
+    wind blows FROM [deg true] and its speed [kt]; a constant or a profile is one point at
+    ``at`` (lat, lon) [rad], which BlueSky holds everywhere. None (still air): none."""
+    if weather is None or weather.is_calm:
+        return []
+    g = weather.wind.to_grid()
+    one_point = g.lat.size == 1 and g.lon.size == 1
+    lats = np.array([at[0]]) if one_point else g.lat
+    lons = np.array([at[1]]) if one_point else g.lon
+    out = []
+    for la in lats:
+        for lo in lons:
+            u, v = g.at(t_s, g.h_m, la, lo)
+            frm = np.mod(rad_to_deg(np.arctan2(-u, -v)), 360.0)
+            spd = mps_to_kt(np.hypot(u, v))
+            if g.h_m.size == 1:
+                data = f"{frm[0]:.1f} {spd[0]:.2f}"
+            else:
+                data = " ".join(f"{a:.0f} {d:.1f} {s:.2f}"
+                                for a, d, s in zip(m_to_ft(g.h_m), frm, spd))
+            out.append(f"WIND {rad_to_deg(la):.6f} {rad_to_deg(lo):.6f} {data}")
+    return out
+
+
+def weather_comments(weather: Weather | None) -> list[str]:
+    """What a BlueSky scenario cannot carry of the weather: the temperature deviation
+    (BlueSky flies ISA) and a wind changing in time (its wind is steady)."""
+    if weather is None:
+        return []
+    lines = []
+    if weather.has_temperature_field or weather.isa_deviation_k:
+        lines.append("# BlueSky flies ISA: this plan's ISA temperature deviation is not "
+                     "reproduced (its TAS at a given CAS and its timing will differ).")
+    if not weather.is_calm and weather.wind.to_grid().t_s.size > 1:
+        lines.append("# The WIND field is the plan's forecast at one time (BlueSky's wind is "
+                     "steady).")
+    return lines
 
 
 def _assemble(rows: list[tuple[float, int, str]]) -> str:

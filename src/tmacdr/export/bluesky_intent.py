@@ -25,7 +25,17 @@ from ..trajectory import Trajectory
 if TYPE_CHECKING:
     from ..intent import FlightIntent, Runway
 from ..units import m_to_ft, m_to_nm, mps_to_kt, rad_to_deg
-from .bluesky import MACH_SEGMENTS, _acid, _assemble, _header, _offset, bluesky_mach, bluesky_time
+from .bluesky import (
+    MACH_SEGMENTS,
+    _acid,
+    _assemble,
+    _header,
+    _offset,
+    bluesky_mach,
+    bluesky_time,
+    bluesky_wind,
+    weather_comments,
+)
 
 
 def match_waypoints(lat: np.ndarray, lon: np.ndarray, wp_lat: np.ndarray,
@@ -207,7 +217,9 @@ def bluesky_intent(intents: Sequence[FlightIntent], trajectories: Sequence[Traje
     true heading, altitude, CAS or Mach), BANK at the intent's bank angle, ADDWPT FLYBY,
     one ADDWPT per point of :func:`intent_points` with its altitude and FROM-speed
     constraints (FLYTURN/TURNRAD around a turn over 90 deg), LNAV ON, VNAV ON, and
-    RESOOFF for locked aircraft. Raises when a flight would lose a route waypoint."""
+    RESOOFF for locked aircraft; the intents' wind as WIND commands at the plan's middle
+    time (:func:`bluesky_wind`), and a comment on what BlueSky's ISA cannot carry. Raises
+    when a flight would lose a route waypoint."""
     by_id = {tr.flight_id: tr for tr in trajectories}
     missing = [it.flight_id for it in intents if it.flight_id not in by_id]
     if missing:
@@ -217,6 +229,13 @@ def bluesky_intent(intents: Sequence[FlightIntent], trajectories: Sequence[Traje
     off = _offset(trs)
     rows = _header("intent", name, off, d_s_m, h_s_m, runway)
     rows.append((0.0, -50, f"{bluesky_time(0.0)}>DTLOOK {dtlook_s:g}"))
+    weather = next((it.weather for it in intents if it.weather is not None), None)
+    rows += [(-1.0, 50 + k, text) for k, text in enumerate(weather_comments(weather))]
+    mid = 0.5 * (min(tr.t_start for tr in trs) + max(tr.t_end for tr in trs))
+    at = ((runway.threshold_lat, runway.threshold_lon) if runway is not None
+          else (float(trs[0].lat[0]), float(trs[0].lon[0])))
+    rows += [(0.0, -40 + k, f"{bluesky_time(0.0)}>{c}")
+             for k, c in enumerate(bluesky_wind(weather, mid, at))]
     for n, (it, tr) in enumerate(zip(intents, trs)):
         acid = _acid(it.flight_id)
         typ = (types or {}).get(it.flight_id, tr.typecode) or "B738"

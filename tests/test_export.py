@@ -546,7 +546,7 @@ def test_bluesky_intent_carries_the_wind_and_says_what_bluesky_cannot():
     assert "BlueSky flies ISA" in text
     prof = Weather(WindProfile((0.0, 3048.0), (0.0, 10.0), (-5.0, 0.0)))
     text = ex.bluesky_intent([dataclasses.replace(calm, weather=prof)], [predict(calm)], runway=RUNWAY)
-    f = [ln for ln in text.splitlines() if ">WIND " in ln][0].split(">WIND ")[1].split()
+    f = next(ln for ln in text.splitlines() if ">WIND " in ln).split(">WIND ")[1].split()
     # 0 ft: from the north (v = -5 m/s); 10,000 ft: from the west (u = +10 m/s)
     assert [float(x) for x in f[2:]] == pytest.approx([0.0, 0.0, 5 / 0.514444, 10000.0, 270.0,
                                                         10 / 0.514444], abs=0.01)

@@ -32,7 +32,7 @@ from .ids import file_name
 from .intent_file import FILE_NAME as INTENTS_FILE
 from .intent_file import write_intents
 from .resolution.problem import Failed
-from .units import rad_to_deg
+from .units import m_to_nm, rad_to_deg
 
 if TYPE_CHECKING:
     from .resolution import Resolution
@@ -128,11 +128,25 @@ def phases_text(resolution: Resolution) -> str:
         f"margin {_f(fin['min_margin'], '.4f') or '- (no pair to compare)'} (exact detector); "
         f"landing sequence "
         f"{'-'.join(fin['landing_sequence'])}; total {resolution.wall_s:.2f} s")
+    lines.append(free_segments_text(resolution))
     if not resolution.feasible:
         lines.append(f"NOT RESOLVED: {resolution.message}")
     lines.append("(margin of a pair: min over time of max(d/d_s, h/h_s), Eq. 10; below 1 it "
                  "is in conflict. dr, dt_f, dm_F: change of distance, flight time, fuel)")
     return "\n".join(lines)
+
+
+def free_segments_text(resolution: Resolution) -> str:
+    """The free (closure) segment each unlocked aircraft keeps, against the least asked."""
+    need = resolution.problem.settings.min_free_length_m
+    cells = []
+    for row in resolution.aircraft_rows():
+        if row["locked"]:
+            continue
+        free = row["resolved_trajectory"]["free_length_m"]
+        cells.append(f"{row['id']} " + ("-" if free is None else f"{m_to_nm(free):.2f}"))
+    least = f"at least {m_to_nm(need):g} NM" if need > 0.0 else "at least 0: the paper's"
+    return f"free segments NM ({least}): " + ", ".join(cells)
 
 
 def format_resolution(resolution: Resolution) -> str:

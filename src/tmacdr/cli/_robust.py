@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -33,6 +34,27 @@ def add_robust_arguments(p: argparse.ArgumentParser) -> None:
     # seed 1: the search's samples are not those a later `assess` (seed 0) draws
     add_error_model_arguments(p, seed_flag="--mc-seed", seed=1)
     add_batch_arguments(p)
+
+
+ROBUST_MIN_FREE_NM = 0.0
+"""The least free segment [NM] of the robust modes (``--buffer``, ``--target-plos``) when
+``--min-free-nm`` is not given (docs/robustness.md, "A least free segment")."""
+
+
+def min_free_length_m(args: argparse.Namespace) -> float:
+    """The least free segment of the solve [m]: ``--min-free-nm`` when given, else
+    ``ROBUST_MIN_FREE_NM`` with ``--buffer`` or ``--target-plos`` and 0 (the paper's)
+    without."""
+    from ..units import nm_to_m
+
+    value = getattr(args, "min_free_nm", None)
+    if value is None:
+        robust = args.buffer is not None or args.target_plos is not None
+        value = ROBUST_MIN_FREE_NM if robust else 0.0
+    if not (math.isfinite(value) and value >= 0.0):
+        raise UserError(f"--min-free-nm: must be a number >= 0 (NM), got {value:g}; give "
+                        "e.g. --min-free-nm 1, or 0 for the paper's closure")
+    return float(nm_to_m(value))
 
 
 def robust_solve(args: argparse.Namespace, scenario: Any, solve_fn: Callable,

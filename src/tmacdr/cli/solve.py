@@ -77,6 +77,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="BLAS/OpenMP threads inside the solve (default 1: pinned, so that "
                         "parallel runs do not oversubscribe the cores; 0 leaves them as "
                         "they are)")
+    p.add_argument("--min-free-nm", type=float, default=None, metavar="X",
+                   help="keep every unlocked aircraft's free (closure) level segment at "
+                        "least X NM long, room for the errors of the air (default 0, the "
+                        "paper's, for a plain solve; ROBUST_MIN_FREE_NM with --buffer or "
+                        "--target-plos; docs/robustness.md)")
     from ._robust import add_robust_arguments  # --buffer, --target-plos (robust's)
 
     add_robust_arguments(p)
@@ -177,7 +182,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"{sc.name}: {len(sc.flights)} aircraft, seed {seed}: predicting the nominal "
               "trajectories (the first run after an install also compiles the kernels), "
               f"{then}; strategy {strategy}{per}{how}", file=sys.stderr, flush=True)
+    from ._robust import min_free_length_m
+
     kwargs = {"cost": args.cost, "max_iterations": args.max_iterations,
+              "min_free_length_m": min_free_length_m(args),
               "phase2_settings": Phase2Settings(method=args.optimizer),
               "strategy": strategy, "window": k if strategy == "window" else None,
               "max_wall_s": args.time_limit, "threads": args.threads or None}

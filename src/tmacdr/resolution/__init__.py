@@ -35,6 +35,7 @@ import numpy as np
 from .. import detection as det
 from ..errors import UserError
 from .engine import Outcome, run_phases, verify
+from .free_length import check_reachable
 from .sqp import Phase2Result, Phase2Settings, phase2
 from .problem import ProblemSettings, ResolutionProblem
 from .result import Flights, Resolution
@@ -111,7 +112,10 @@ def solve(scenario: Scenario, seed: int | None = None, cost: str = "waypoints",
     finds no valid combination, phase 2 starts from the least-violation combination with
     SciPy's SLSQP (which may reach the valid set); when nothing valid is found, the
     result has ``feasible`` False, the best attempt as ``x_final`` and ``unfitted``
-    names the aircraft left in conflict."""
+    names the aircraft left in conflict. ``problem_overrides`` are ``ProblemSettings``
+    fields, e.g. ``separation_buffer`` or ``min_free_length_m`` (the least free
+    segment of every unlocked aircraft, default 0; a UserError when some aircraft can
+    keep it nowhere in its box, ``free_length.check_reachable``)."""
     t0 = time.perf_counter()
     with _pinned(threads):
         seed = int(scenario.settings.seed if seed is None else seed)
@@ -120,6 +124,7 @@ def solve(scenario: Scenario, seed: int | None = None, cost: str = "waypoints",
         problem = ResolutionProblem(scenario.flights, ps, tma=scenario.tma,
                                     nominal_trajectories=nominal_trajectories)
         name, k = choose_strategy(len(problem.unlocked), strategy, window)
+        check_reachable(problem, seed)
         locked_ids = [problem.ids[i] for i in problem.locked]
         nominal_report = det.detect(problem.nominal, ps.detection, locked=locked_ids,
                                     tma=scenario.tma)

@@ -14,7 +14,9 @@ Constraints of Sec. III.B.3, all as g >= 0:
 - separation (dual): every unlocked aircraft against every other one, locked ones
   included, margin m_ij >= 1 (Eq. 10);
 - closure (individual): the free level segment (cruise to CSR*, level to TOD* or to MF*)
-  has a length >= 0; when the route is too short, minus the shortfall;
+  has a length >= L_min (``ProblemSettings.min_free_length_m``; 0, the paper's, by
+  default): g = free length - L_min; when the route is too short, minus the shortfall
+  and L_min;
 - the pattern's individual constraints and bounds (Eqs. 1-9, envelope).
 
 Costs: ``waypoints`` is Eq. (15), sqrt(sum (dlambda^2 + dphi^2)) in degrees; ``fuel`` and
@@ -252,13 +254,21 @@ class ResolutionProblem:
         return self.combine(tot)
 
     # --- constraints ---------------------------------------------------------------------
-    @staticmethod
-    def closure_value(tr: Trajectory | Failed) -> float:
-        """Closure constraint of one trajectory [m]: the free segment's length (>= 0), or
-        minus the shortfall when the route is too short."""
+    def closure_value(self, tr: Trajectory | Failed) -> float:
+        """Closure constraint of one trajectory [m], >= 0 when it holds: the free
+        segment's length less L_min, or minus (the shortfall + L_min) when the route is
+        too short. With L_min = 0 (the paper's) exactly the free length."""
+        need = self.settings.min_free_length_m
         if isinstance(tr, Failed):
-            return -max(tr.shortfall_m, 1.0)
-        return float(tr.info.get("free_length_m", 0.0))
+            return -max(tr.shortfall_m, 1.0) - need
+        return float(tr.info.get("free_length_m", 0.0)) - need
+
+    def closes(self, tr: Trajectory | Failed) -> bool:
+        """Whether trajectory tr meets the closure constraint: it reaches the threshold
+        and, when L_min > 0, keeps a free segment of at least L_min."""
+        if isinstance(tr, Failed):
+            return False
+        return self.settings.min_free_length_m <= 0.0 or self.closure_value(tr) >= 0.0
 
     def individual_ok(self, x: ArrayLike, tol: float = 1e-9) -> bool:
         """Every unlocked aircraft's bounds and individual constraints hold at x."""

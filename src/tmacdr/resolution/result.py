@@ -13,6 +13,7 @@ from ..trajectory import Trajectory
 from ..units import m_to_ft, m_to_nm, mps_to_kt
 from .sqp import Phase2Result
 from .problem import Failed, ResolutionProblem
+from .free_length import free_length_m
 from .search import Phase1Result
 
 
@@ -176,6 +177,8 @@ class Resolution:
             "separation": {"horizontal_nm": float(m_to_nm(s.separation_horizontal_m)),
                            "vertical_ft": float(m_to_ft(s.separation_vertical_m)),
                            "buffer": float(pb.settings.separation_buffer)},
+            "closure": {"min_free_length_m": float(pb.settings.min_free_length_m),
+                        "min_free_nm": float(m_to_nm(pb.settings.min_free_length_m))},
             "nominal": {"conflicts": len(self.nominal_report.conflicts()),
                         "landing_sequence": self.nominal_landing_sequence},
             "strategy": {"name": self.strategy, "window": self.window,
@@ -218,8 +221,9 @@ def _num(x):
 def _totals(tr) -> dict:
     if tr is None or isinstance(tr, Failed):
         return {"distance_m": None, "flight_time_s": None, "fuel_kg": None,
-                "landing_time_s": None}
+                "landing_time_s": None, "free_length_m": None}
     return {"distance_m": tr.distance_m, "flight_time_s": tr.flight_time_s,
-            "fuel_kg": tr.fuel_kg, "landing_time_s": tr.t_end}
+            "fuel_kg": tr.fuel_kg, "landing_time_s": tr.t_end,
+            "free_length_m": free_length_m(tr)}
 
 

@@ -8,7 +8,10 @@ is separated and every candidate is separated from every locked aircraft. Becaus
 separation of a pair depends only on the two candidates involved (locality), the check
 decomposes into tables: the margin of candidate a of aircraft k against candidate b of
 aircraft l, computed once when the newer of the two appears, and the least margin of
-each candidate against the locked traffic. The (p+1)^n - p^n combinations that contain
+each candidate against the locked traffic. With a least free segment L_min
+(``ProblemSettings.min_free_length_m``) a candidate is drawn again until its trajectory
+keeps one, and a nominal that does not is marked incompatible with everything (it
+cannot be picked). The (p+1)^n - p^n combinations that contain
 a new candidate at iteration p (those without one were checked before) are checked by a
 branch and bound over the tables that finds the cheapest valid one without listing them
 (``combinations``). The search stops at the first iteration with a valid combination and
@@ -67,7 +70,9 @@ class CandidateTables:
 
     ``margin[(k, l)][a, b]`` (k < l, positions in ``problem.unlocked``) is the margin of
     candidate a of aircraft k against candidate b of aircraft l; ``locked_margin[k][a]``
-    the least margin of candidate a against every locked aircraft (inf if none)."""
+    the least margin of candidate a against every locked aircraft (inf if none);
+    ``closes[k][a]`` whether candidate a meets the closure constraint (free length >=
+    L_min; always True when L_min = 0: every candidate reaches the threshold)."""
 
     def __init__(self, problem: ResolutionProblem):
         self.problem = problem
@@ -75,6 +80,8 @@ class CandidateTables:
         self.xs: list[list[np.ndarray]] = [[] for _ in range(self.n)]
         self.trajs: list[list[Trajectory | Failed]] = [[] for _ in range(self.n)]
         self.terms: list[list[np.ndarray]] = [[] for _ in range(self.n)]
+        self.closes: list[list[bool]] = [[] for _ in range(self.n)]
+        self.shortfall: list[list[float]] = [[] for _ in range(self.n)]
         self._cap = 16
         self.margin = {(k, l): np.full((self._cap, self._cap), np.nan)
                        for k in range(self.n) for l in range(k + 1, self.n)}
@@ -107,6 +114,12 @@ class CandidateTables:
         self.xs[k].append(np.asarray(xk, dtype=float))
         self.trajs[k].append(traj)
         self.terms[k].append(self.problem.terms(i, xk, traj))
+        ok = self.problem.closes(traj)
+        self.closes[k].append(ok)
+        # the closure's violation in L_min units, for the least-violation fallback
+        need = self.problem.settings.min_free_length_m
+        self.shortfall[k].append(0.0 if ok or need <= 0.0 else
+                                 min(-self.problem.closure_value(traj) / need, 1.0))
         self._grow(self.size(k))
 
     def fill(self) -> None:
@@ -132,7 +145,8 @@ class CandidateTables:
         """Boolean tables: pair (k, l) compatible, and candidate compatible with the locked."""
         pair = {key: m[: self.size(key[0]), : self.size(key[1])] >= 1.0
                 for key, m in self.margin.items()}
-        lock = [self.locked_margin[k][: self.size(k)] >= 1.0 for k in range(self.n)]
+        lock = [(self.locked_margin[k][: self.size(k)] >= 1.0) & np.array(self.closes[k], bool)
+                for k in range(self.n)]
         return pair, lock
 
     def truncate(self) -> None:
@@ -141,6 +155,7 @@ class CandidateTables:
         for k in range(self.n):
             m = self._filled[k]
             del self.xs[k][m:], self.trajs[k][m:], self.terms[k][m:]
+            del self.closes[k][m:], self.shortfall[k][m:]
 
     def combination_cost(self, combo: Sequence[int]) -> float:
         """Cost of one combination (a candidate index per aircraft)."""
@@ -148,9 +163,14 @@ class CandidateTables:
         return self.problem.combine(tot)
 
     def violation(self, combo: Sequence[int]) -> tuple[int, float]:
-        """(number of violated dual constraints, total violation sum max(0, 1 - m))."""
+        """(number of violated constraints, total violation): the dual ones, sum
+        max(0, 1 - m), and the closure of a candidate short of L_min, its shortfall in
+        L_min units (at most 1)."""
         cnt, tot = 0, 0.0
         for k, a in enumerate(combo):
+            if not self.closes[k][a]:
+                cnt += 1
+                tot += self.shortfall[k][a]
             lm = self.locked_margin[k][a]
             if lm < 1.0:
                 cnt += 1
@@ -186,7 +206,8 @@ def _least_violation(tables: CandidateTables, limit: int = 2_000_000) -> tuple[i
     sizes = [tables.size(k) for k in range(n)]
     viol_pair = {key: np.maximum(0.0, 1.0 - m[: sizes[key[0]], : sizes[key[1]]])
                  for key, m in tables.margin.items()}
-    viol_lock = [np.maximum(0.0, 1.0 - tables.locked_margin[k][: sizes[k]]) for k in range(n)]
+    viol_lock = [np.maximum(0.0, 1.0 - tables.locked_margin[k][: sizes[k]])
+                 + np.array(tables.shortfall[k]) for k in range(n)]
     if n == 0:
         return ()
     if math.prod(sizes) <= limit:
@@ -221,13 +242,14 @@ def _least_violation(tables: CandidateTables, limit: int = 2_000_000) -> tuple[i
 
 def _draw(problem: ResolutionProblem, i: int, rng: np.random.Generator,
           max_attempts: int = 20):
-    """A random x_i (uniform over the individual constraints) whose trajectory closes."""
+    """A random x_i (uniform over the individual constraints) whose trajectory meets the
+    closure constraint (closes, with a free segment >= L_min)."""
     sp = problem.spaces[i]
     last = None
     for _ in range(max_attempts):
         xi = sp.sample(rng)
         tr = problem.trajectory(i, xi)
-        if not isinstance(tr, Failed):
+        if problem.closes(tr):
             return xi, tr
         last = tr
     return None, last

@@ -32,7 +32,11 @@ class ProblemSettings:
     1 + b (``constraint_detection``; Eq. 10's margin scales as 1 / (1 + b)), while
     ``detection`` keeps the true minima for reports. ``broad_phase``: the exact checks
     first ask ``detection.broad`` whether a pair can meet at all (its slab boxes of
-    ``broad_slab_s``), and skip the detector when it cannot.
+    ``broad_slab_s``), and skip the detector when it cannot. ``min_free_length_m``
+    L_min >= 0 [m]: the closure constraint of every unlocked aircraft becomes "free level
+    segment >= L_min" (phase 1's candidates, phase 2's rows, the final check); 0 is the
+    paper's (closes at all), a positive one leaves room for the errors of the air
+    (``docs/robustness.md``).
     """
 
     detection: det.DetectionSettings = field(default_factory=det.DetectionSettings)
@@ -49,6 +53,7 @@ class ProblemSettings:
     separation_buffer: float = 0.0
     broad_phase: bool = True
     broad_slab_s: float = broad.SLAB_S
+    min_free_length_m: float = 0.0
 
     def __post_init__(self) -> None:
         if self.cost not in COSTS:
@@ -57,6 +62,10 @@ class ProblemSettings:
         if not (isinstance(b, (int, float)) and math.isfinite(b) and b >= 0.0):
             raise UserError(f"--buffer: must be a number >= 0 (margin units), got {b!r}; "
                             "give e.g. --buffer 0.1 or --buffer 10s")
+        L = self.min_free_length_m
+        if not (isinstance(L, (int, float)) and math.isfinite(L) and L >= 0.0):
+            raise UserError(f"--min-free-nm: must be a number >= 0 (the least free level "
+                            f"segment), got {L!r} m; give e.g. --min-free-nm 1")
 
     @property
     def constraint_detection(self) -> det.DetectionSettings:
@@ -123,7 +132,7 @@ class Evaluation:
     cost: float
     trajectories: tuple            # Trajectory or Failed, in flight order
     margins: dict                  # (i, j) flight indices -> margin (exact detector)
-    closure: np.ndarray            # per unlocked aircraft, m (>= 0 closes)
+    closure: np.ndarray            # per unlocked aircraft, m (free length - L_min; >= 0 holds)
     individual_ok: bool
 
     @property

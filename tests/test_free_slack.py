@@ -1,0 +1,142 @@
+"""The least free segment L_min of the closure constraint (``--min-free-nm``,
+``ProblemSettings.min_free_length_m``): the answer keeps it, 0 is the paper's method to
+the bit, and an L_min no plan can meet is one line and exit 2.
+
+The case: two A320s entering together at FL330 in the Mach descent on ~100 NM dogleg
+routes (``test_resolution.merge_yaml``), whose nominal free segments are 1.85 NM and
+whose boundary answer (L_min = 0) shortens L's route until 28 m of it are left: the
+constraint binds at 1 NM."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from tmacdr.cli import main
+from tmacdr.errors import UserError
+from tmacdr.resolution import ProblemSettings, ResolutionProblem, phase1, solve
+from tmacdr.resolution.free_length import check_reachable, free_length_m
+from tmacdr.scenario import load_scenario
+from tmacdr.units import m_to_nm, nm_to_m
+from test_resolution import merge_yaml
+
+# L=0's answer on this case, computed on main before L_min existed (c71d5e7)
+TODAY_X = [148.7117873606888, 41.20496757289448, -0.8045946956292633, 175.4258,
+           41.27536473351156, 0.7202250394707808]
+TODAY_COST = 0.08086048641020317
+TODAY_FREE_M = [27.54042533308073, 11343.77061971429]
+
+
+def high_entry_yaml() -> str:
+    return merge_yaml().replace("phase: cas-descent, altitude_ft: 20000",
+                                "phase: mach-descent, altitude_ft: 33000")
+
+
+@pytest.fixture(scope="module")
+def case(tmp_path_factory):
+    p = tmp_path_factory.mktemp("slack") / "high.yaml"
+    p.write_text(high_entry_yaml(), encoding="utf-8")
+    return load_scenario(str(p))
+
+
+def free_lengths(res) -> list[float]:
+    pb = res.problem
+    return [free_length_m(res.resolved[i]) for i in pb.unlocked]
+
+
+def test_zero_is_todays_answer_to_the_bit(case):
+    for r in (solve(case), solve(case, min_free_length_m=0.0)):
+        assert r.feasible
+        assert r.x_final.tolist() == TODAY_X
+        assert r.final_cost == TODAY_COST
+        assert free_lengths(r) == TODAY_FREE_M
+
+
+@pytest.mark.parametrize("nm", [1.0, 3.0])
+def test_the_answer_keeps_the_least_free_segment(case, nm):
+    need = float(nm_to_m(nm))
+    r = solve(case, min_free_length_m=need)
+    assert r.feasible, r.message
+    free = free_lengths(r)
+    # the boundary answer had 28 m: without the constraint it would not hold
+    assert min(TODAY_FREE_M) < need
+    assert all(f is not None and f >= need for f in free), free
+    # the closure value is the free length less L_min, as phase 2's rows see it
+    for i, f in zip(r.problem.unlocked, free):
+        assert r.problem.closure_value(r.resolved[i]) == pytest.approx(f - need, abs=1e-9)
+    # the summary reports it, per aircraft, against L_min
+    s = r.summary()
+    assert s["closure"]["min_free_length_m"] == need
+    assert [a["resolved"]["free_length_m"] for a in s["aircraft"]] == free
+
+
+def test_phase_1_picks_only_candidates_that_keep_it(case):
+    need = float(nm_to_m(3.0))          # above both nominals (1.85 NM)
+    ps = ProblemSettings.from_scenario(case.settings, min_free_length_m=need)
+    pb = ResolutionProblem(case.flights, ps, tma=case.tma)
+    assert all(free_length_m(pb.nominal[i]) < need for i in pb.unlocked)
+    p1 = phase1(pb, seed=3, max_iterations=30)
+    assert p1.found
+    # the nominal (candidate 0) cannot be picked; every drawn candidate keeps L_min
+    assert all(c > 0 for c in p1.choice)
+    for cands in p1.candidates:
+        assert all(free_length_m(tr) >= need for _, tr in cands[1:])
+    trs = pb.trajectories(p1.x)
+    assert all(free_length_m(trs[i]) >= need for i in pb.unlocked)
+    ev = pb.evaluate(p1.x)
+    assert ev.closes and np.all(ev.closure >= 0.0)
+
+
+def test_closure_is_violated_between_zero_and_l_min(case):
+    nom = case.nominal_trajectories()
+    free = free_length_m(nom[0])
+    ps = ProblemSettings.from_scenario(case.settings, min_free_length_m=free + 100.0)
+    pb = ResolutionProblem(case.flights, ps, tma=case.tma)
+    assert not pb.closes(pb.nominal[0])
+    assert pb.closure_value(pb.nominal[0]) == pytest.approx(-100.0)
+    assert not pb.evaluate(pb.x0).closes
+    ps0 = ProblemSettings.from_scenario(case.settings)
+    assert ResolutionProblem(case.flights, ps0, tma=case.tma).evaluate(
+        ResolutionProblem(case.flights, ps0, tma=case.tma).x0).closes
+
+
+def test_an_l_min_no_plan_meets_is_a_user_error(case):
+    ps = ProblemSettings.from_scenario(case.settings, min_free_length_m=float(nm_to_m(60)))
+    pb = ResolutionProblem(case.flights, ps, tma=case.tma)
+    with pytest.raises(UserError, match="--min-free-nm 60: no plan keeps"):
+        check_reachable(pb)
+    with pytest.raises(UserError, match="--min-free-nm"):
+        ProblemSettings.from_scenario(case.settings, min_free_length_m=-1.0)
+
+
+def test_cli_impossible_l_min_is_one_line_and_exit_2(tmp_path, capsys):
+    sc = tmp_path / "high.yaml"
+    sc.write_text(high_entry_yaml(), encoding="utf-8")
+    rc = main(["solve", str(sc), "--min-free-nm", "60", "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "Traceback" not in err
+    lines = [ln for ln in err.strip().splitlines() if ln]
+    assert len(lines) == 1, err
+    line = lines[0]
+    assert line.startswith("tmacdr: error: --min-free-nm 60: no plan keeps that free segment")
+    # the fix: the longest segment found, as a value to give
+    longest = float(line.split("give --min-free-nm ")[1].split()[0])
+    assert 1.85 < longest < 60
+    assert main(["solve", str(sc), "--min-free-nm", "-1", "--quiet"]) == 2
+    assert "--min-free-nm: must be a number >= 0" in capsys.readouterr().err
+
+
+def test_cli_flag_reaches_the_answer_and_the_summary(tmp_path, capsys):
+    sc = tmp_path / "high.yaml"
+    sc.write_text(high_entry_yaml(), encoding="utf-8")
+    out = tmp_path / "R"
+    assert main(["solve", str(sc), "--min-free-nm", "1", "--out", str(out), "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "free segments NM (at least 1 NM): L " in text
+    s = json.loads((out / "summary.json").read_text())
+    assert s["closure"]["min_free_nm"] == pytest.approx(1.0)
+    for a in s["aircraft"]:
+        assert float(m_to_nm(a["resolved"]["free_length_m"])) >= 1.0

@@ -14,7 +14,8 @@ import json
 import numpy as np
 import pytest
 
-from tmacdr.cli import main
+from tmacdr.cli import build_parser, main
+from tmacdr.cli._robust import ROBUST_MIN_FREE_NM, min_free_length_m
 from tmacdr.errors import UserError
 from tmacdr.resolution import ProblemSettings, ResolutionProblem, phase1, solve
 from tmacdr.resolution.free_length import check_reachable, free_length_m
@@ -140,3 +141,22 @@ def test_cli_flag_reaches_the_answer_and_the_summary(tmp_path, capsys):
     assert s["closure"]["min_free_nm"] == pytest.approx(1.0)
     for a in s["aircraft"]:
         assert float(m_to_nm(a["resolved"]["free_length_m"])) >= 1.0
+
+
+@pytest.mark.parametrize("argv,nm", [
+    ([], 0.0),                                     # the plain solve: the paper's
+    (["--buffer", "0.2"], ROBUST_MIN_FREE_NM),     # the robust modes: the slack
+    (["--buffer", "0"], ROBUST_MIN_FREE_NM),
+    (["--target-plos", "0.01"], ROBUST_MIN_FREE_NM),
+    (["--buffer", "0.2", "--min-free-nm", "0"], 0.0),
+    (["--min-free-nm", "1.5"], 1.5),
+])
+def test_the_least_free_segment_defaults_to_slack_in_the_robust_modes_only(argv, nm):
+    args = build_parser().parse_args(["solve", "madrid-1", *argv])
+    assert min_free_length_m(args) == float(nm_to_m(nm))
+    a = build_parser().parse_args(["assess", "madrid-1", *[x for x in argv
+                                                          if x != "--target-plos"
+                                                          and x != "0.01"]])
+    want = 0.0 if "--target-plos" in argv else nm
+    assert min_free_length_m(a) == float(nm_to_m(want))
+    assert ROBUST_MIN_FREE_NM > 0.0

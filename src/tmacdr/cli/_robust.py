@@ -36,7 +36,7 @@ def add_robust_arguments(p: argparse.ArgumentParser) -> None:
     add_batch_arguments(p)
 
 
-ROBUST_MIN_FREE_NM = 0.0
+ROBUST_MIN_FREE_NM = 2.0
 """The least free segment [NM] of the robust modes (``--buffer``, ``--target-plos``) when
 ``--min-free-nm`` is not given (docs/robustness.md, "A least free segment")."""
 
@@ -49,7 +49,7 @@ def min_free_length_m(args: argparse.Namespace) -> float:
 
     value = getattr(args, "min_free_nm", None)
     if value is None:
-        robust = args.buffer is not None or args.target_plos is not None
+        robust = args.buffer is not None or getattr(args, "target_plos", None) is not None
         value = ROBUST_MIN_FREE_NM if robust else 0.0
     if not (math.isfinite(value) and value >= 0.0):
         raise UserError(f"--min-free-nm: must be a number >= 0 (NM), got {value:g}; give "

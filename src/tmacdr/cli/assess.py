@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import UserError
 from ._paths import prepare_file, say_written
+from ..units import m_to_nm
 
 if TYPE_CHECKING:
     from ..uncertainty import ErrorModel, Plan
@@ -101,8 +102,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "its nominal traffic")
     p.add_argument("--solve-seed", type=_nonneg_int, default=None, metavar="S",
                    help="for a scenario: phase-1 seed of the solve (default the scenario's)")
-    p.add_argument("--buffer", default="0", metavar="X",
-                   help="for a scenario: the solve's separation buffer (see solve --buffer)")
+    p.add_argument("--buffer", default=None, metavar="X",
+                   help="for a scenario: the solve's separation buffer (see solve --buffer; "
+                        "default 0)")
+    p.add_argument("--min-free-nm", type=float, default=None, metavar="X",
+                   help="for a scenario: the solve's least free segment (see solve "
+                        "--min-free-nm; its robust default with --buffer)")
     add_error_model_arguments(p)
     add_batch_arguments(p)
     p.add_argument("--json", metavar="FILE", help="write the assessment as JSON")
@@ -128,10 +133,14 @@ def load_plan(args: argparse.Namespace, say: Callable[[str], None]) -> Plan:
     from ..uncertainty.robust import buffer_margin_units, parse_buffer
 
     nom = sc.nominal_trajectories()
-    value, unit = parse_buffer(args.buffer)
+    from ._robust import min_free_length_m
+
+    value, unit = parse_buffer(args.buffer if args.buffer is not None else "0")
     b = buffer_margin_units(value, unit, nom, sc.tma, sc.settings.separation_horizontal_m)
-    say(f"solving {sc.name} (buffer {b:.3f})")
-    res = solve(sc, seed=args.solve_seed, nominal_trajectories=nom, separation_buffer=b)
+    least = min_free_length_m(args)
+    say(f"solving {sc.name} (buffer {b:.3f}, least free segment {m_to_nm(least):g} NM)")
+    res = solve(sc, seed=args.solve_seed, nominal_trajectories=nom, separation_buffer=b,
+                min_free_length_m=least)
     if not res.feasible:
         raise UserError(f"{args.target}: no conflict-free resolution to assess "
                         f"({res.message}); assess --plan nominal, or solve it first")

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InfeasibleError, UserError
+from ..units import m_to_nm
 from ._paths import prepare_dir, prepare_file, say_written, scenario_inputs
 
 
@@ -184,8 +185,9 @@ def run(args: argparse.Namespace) -> int:
               f"{then}; strategy {strategy}{per}{how}", file=sys.stderr, flush=True)
     from ._robust import min_free_length_m
 
+    least_free_m = min_free_length_m(args)
     kwargs = {"cost": args.cost, "max_iterations": args.max_iterations,
-              "min_free_length_m": min_free_length_m(args),
+              "min_free_length_m": least_free_m,
               "phase2_settings": Phase2Settings(method=args.optimizer),
               "strategy": strategy, "window": k if strategy == "window" else None,
               "max_wall_s": args.time_limit, "threads": args.threads or None}
@@ -276,12 +278,15 @@ def run(args: argparse.Namespace) -> int:
         raise InfeasibleError(f"{sc.name}: --target-plos {args.target_plos:g} not met; the "
                               "answer written has the least P(LoS) found (buffer "
                               f"{robust['buffer']:.3f}); relax the target or the limits")
+    # a least free segment narrows every aircraft's choices: say so when nothing fits
+    slack = (f", or lower --min-free-nm (now {m_to_nm(least_free_m):g})"
+             if least_free_m > 0.0 else "")
     if not res.feasible and res.unfitted:
         where = f"; the best attempt is in {args.out}" if args.out else ""
         raise InfeasibleError(f"{sc.name}: no conflict-free solution within the limits; "
                               f"cannot fit {unfitted_text(res.unfitted)}{where}. Widen "
                               "settings.waypoint_box_deg or speed_change_limit_pct, space "
-                              "the arrivals out, or raise --max-iterations")
+                              f"the arrivals out, or raise --max-iterations{slack}")
     if not res.feasible and res.stopped:
         where = f"; the best attempt is in {args.out}" if args.out else ""
         raise InfeasibleError(f"{sc.name}: {res.message}{where}")
@@ -291,5 +296,5 @@ def run(args: argparse.Namespace) -> int:
                               f"(phase 1: {res.phase1.iterations} iterations): "
                               f"{res.message}{where}. Widen settings.waypoint_box_deg or "
                               "speed_change_limit_pct, unlock aircraft, or raise "
-                              "--max-iterations")
+                              f"--max-iterations{slack}")
     return 0

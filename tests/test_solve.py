@@ -10,10 +10,11 @@ import pytest
 from tmacdr.cli import build_parser, main
 from test_resolution import merge_yaml
 
-SUMMARY_KEYS = {"scenario", "seed", "separation", "nominal", "strategy", "phase1", "phase2",
-                "final", "aircraft", "wall_s", "provenance"}
+SUMMARY_KEYS = {"scenario", "seed", "separation", "closure", "nominal", "strategy", "phase1",
+                "phase2", "final", "aircraft", "wall_s", "provenance"}
 NESTED = {
     "separation": {"horizontal_nm", "vertical_ft", "buffer"},
+    "closure": {"min_free_length_m", "min_free_nm"},
     "nominal": {"conflicts", "landing_sequence"},
     "strategy": {"name", "window", "steps", "unfitted", "stopped", "restarts"},
     "phase1": {"iterations", "combinations_checked", "valid_combinations",

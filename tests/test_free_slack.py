@@ -160,3 +160,17 @@ def test_the_least_free_segment_defaults_to_slack_in_the_robust_modes_only(argv,
     want = 0.0 if "--target-plos" in argv else nm
     assert min_free_length_m(a) == float(nm_to_m(want))
     assert ROBUST_MIN_FREE_NM > 0.0
+
+
+def test_slsqp_and_the_continuation_keep_it_too(case):
+    from tmacdr.resolution import Phase2Settings
+    from tmacdr.uncertainty.continuation import continue_resolution
+
+    need = float(nm_to_m(2.0))
+    r = solve(case, min_free_length_m=need, phase2_settings=Phase2Settings(method="SLSQP"))
+    assert r.feasible and all(f >= need for f in free_lengths(r))
+    c = continue_resolution(solve(case, min_free_length_m=need), 0.1)
+    assert c is not None and c.feasible
+    assert c.problem.settings.min_free_length_m == need
+    assert c.final_report.min_margin >= 1.1 * (1 - 1e-9)
+    assert all(f >= need for f in free_lengths(c))

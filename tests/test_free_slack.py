@@ -174,3 +174,13 @@ def test_slsqp_and_the_continuation_keep_it_too(case):
     assert c.problem.settings.min_free_length_m == need
     assert c.final_report.min_margin >= 1.1 * (1 - 1e-9)
     assert all(f >= need for f in free_lengths(c))
+
+
+def test_the_report_states_each_free_segment(case, tmp_path):
+    from tmacdr.report_html import write_report
+
+    r = solve(case, min_free_length_m=float(nm_to_m(1.0)))
+    page = write_report(tmp_path / "rep", case, r.nominal, r, figures=False).read_text()
+    for i in r.problem.unlocked:
+        want = f"free segment {float(m_to_nm(free_length_m(r.resolved[i]))):.2f} NM"
+        assert want in page

@@ -50,6 +50,7 @@ from .report_map import MAP_STEP_S, map_data
 from .report_tables import conflict_rows, landing_sequence
 from .scenario.values import fixes_of
 from .trajectory import Trajectory
+from .units import m_to_nm
 
 if TYPE_CHECKING:
     from .scenario import Scenario
@@ -213,6 +214,10 @@ def _glance(data: dict, summary: dict | None) -> str:
         if t0 is not None and t1 is not None:
             tail = (f"; lands {float(t1) - float(t0):+.0f} s".replace("-", "&minus;") +
                     f", {tb.num(dl.get('fuel_kg'), '.1f', True)} kg fuel")
+        free = rt.get("free_length_m")
+        if free is not None:
+            # the closure's slack: what a warmer, heavier or tailwind flight can absorb
+            tail += f"; free segment {float(m_to_nm(float(free))):.2f} NM"
         did.append(f"<li><b>{tb.esc(ac['id'])}</b>: {', '.join(parts) or 'no change'}{tail}.</li>")
     what = f"<p>What each aircraft does instead:</p><ul>{''.join(did)}</ul>" if did else ""
     return (f'<section id="glance"><h2>At a glance</h2><div class="summary-box"><ul>'

@@ -76,3 +76,50 @@ def test_compilation_is_announced_with_what_compiles():
     text = out.getvalue()
     assert "compiling the numerical kernels" in text
     assert text.count("_fresh_kernel") == 1 and text.rstrip().endswith(" s")
+
+
+_SHARED_SNIPPET = """
+import sys
+from numba import njit
+from tmacdr import atmosphere as atm
+
+@njit(cache=False)
+def compiled(v, h, dt):
+    return atm.tas_to_cas_jit(v, h, dt)
+
+calls = [lambda: atm.tas_to_cas_jit(200.0, 9000.0, 7.0), lambda: compiled(200.0, 9000.0, 7.0)]
+if sys.argv[1] == "python-first":
+    values = [calls[0](), calls[1]()]
+else:
+    values = [calls[1](), calls[0]()][::-1]
+print(repr(values[0]), repr(values[1]))
+"""
+
+
+def test_a_shared_kernel_gives_the_same_value_from_python_and_compiled_code(tmp_path):
+    """A shared kernel (compiled for kernels without a CPython entry point) called from
+    Python goes to its twin; with one cache, in either order and in a process that loads
+    what the first compiled, both calls give the closed form's value and nothing loads
+    the wrong entry (which would crash the process)."""
+    from tmacdr import atmosphere as atm
+
+    assert isinstance(atm.tas_to_cas_jit, nc._SharedKernel)
+    expected = None
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    for order in ("python-first", "compiled-first", "python-first"):
+        res = subprocess.run([sys.executable, "-c", _SHARED_SNIPPET, order], env=env,
+                             check=False, capture_output=True, text=True, timeout=300)
+        assert res.returncode == 0, res.stderr
+        a, b = (float(x) for x in res.stdout.split())
+        assert a == b
+        expected = a if expected is None else expected
+        assert a == expected
+    # the value: Eq. (20) inverted, by hand at 9000 m, ISA + 7 K
+    from tmacdr.constants import G0, KAPPA, LAPSE_K_PER_M, P0_PA, R_AIR, RHO0, T0_K
+
+    t_isa = T0_K + LAPSE_K_PER_M * 9000.0
+    p = P0_PA * (t_isa / T0_K) ** (-G0 / (LAPSE_K_PER_M * R_AIR))
+    mu = (KAPPA - 1.0) / KAPPA
+    qc = (1.0 + 0.5 * mu / (R_AIR * (t_isa + 7.0)) * 200.0 ** 2) ** (1.0 / mu) - 1.0
+    cas = (2.0 / mu * P0_PA / RHO0 * ((1.0 + p / P0_PA * qc) ** mu - 1.0)) ** 0.5
+    assert abs(expected - cas) < 1e-9 * cas

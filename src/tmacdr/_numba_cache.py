@@ -18,11 +18,13 @@ import gc
 import hashlib
 import os
 import shutil
+import types
 from pathlib import Path
 
 from numba import njit
 from numba.core import event
 from numba.core.event import Listener
+from numba.core.registry import CPUDispatcher
 
 # Modules whose code or constants end up inside compiled kernels: those that use numba,
 # and the two whose module-level numbers the kernels read (physical constants, the
@@ -187,3 +189,49 @@ def inner_kernel(fn: Callable[..., Any]) -> Any:
     return njit(cache=True, _nrt=False, no_cfunc_wrapper=True,  # type: ignore[call-overload]
                 no_cpython_wrapper=True)(fn)
 
+
+
+
+class _SharedKernel(CPUDispatcher):
+    """A kernel compiled for the kernels that call it without a CPython entry point (see
+    ``shared_kernel``). A call from Python goes to its twin: the same code under the name
+    ``<name>_from_python`` (numba's cache keys its entries by the function's name, not
+    by the compile flags: under one name the entry without an entry point would be loaded
+    for a Python call, and crash), compiled with an entry point at the first Python call
+    of the process, or loaded from the cache."""
+
+    def __call__(self, *args: Any, **kws: Any) -> Any:
+        twin = self.__dict__.get("_from_python")
+        if twin is None:
+            fn = self.py_func
+            copy = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + "_from_python",
+                                      fn.__defaults__, fn.__closure__)
+            copy.__qualname__ = fn.__qualname__ + "_from_python"
+            copy.__doc__ = fn.__doc__
+            opts = {k: v for k, v in self.targetoptions.items()
+                    if k not in ("no_cpython_wrapper", "nopython")}
+            twin = self.__dict__["_from_python"] = njit(cache=True, **opts)(copy)
+        return twin(*args, **kws)
+
+
+def _shared(disp: Any) -> Any:
+    # numba builds the dispatcher (its class is chosen by the target registry); only the
+    # Python call differs
+    disp.__class__ = _SharedKernel
+    return disp
+
+
+def shared_kernel(fn: Callable[..., Any]) -> Any:
+    """``kernel`` for public functions that other kernels call (the atmosphere, the
+    aircraft model, the right-hand sides): compiled for them without the CPython entry
+    point, whose unboxing code was about half of a small kernel's compile (20 of 40 ms
+    with an array argument) and never ran in a prediction; still callable from Python,
+    through a twin compiled at its first Python call (``_SharedKernel``)."""
+    return _shared(njit(cache=True, no_cfunc_wrapper=True,  # type: ignore[call-overload]
+                        no_cpython_wrapper=True)(fn))
+
+
+def shared_hot_kernel(fn: Callable[..., Any]) -> Any:
+    """``shared_kernel`` without reference counting (as ``hot_kernel``)."""
+    return _shared(njit(cache=True, _nrt=False, no_cfunc_wrapper=True,  # type: ignore[call-overload]
+                        no_cpython_wrapper=True)(fn))

@@ -30,7 +30,7 @@ import numpy as np
 import numpy.typing as npt
 from numba import vectorize
 
-from ._numba_cache import kernel
+from ._numba_cache import kernel, shared_kernel
 from .constants import (
     G0,
     H_TROP_M,
@@ -48,7 +48,7 @@ _MU = (KAPPA - 1.0) / KAPPA  # the paper's k in Eq. (20)
 _EXP_TROP = -G0 / (LAPSE_K_PER_M * R_AIR)  # p/p0 = (T/T0)^_EXP_TROP in the troposphere
 
 
-@kernel
+@shared_kernel
 def temperature_jit(h_m: float, dt_k: float = 0.0) -> float:
     """Temperature [K] at pressure altitude h [m]: T_ISA(h) + dT."""
     if h_m < H_TROP_M:
@@ -56,7 +56,7 @@ def temperature_jit(h_m: float, dt_k: float = 0.0) -> float:
     return T_TROP_K + dt_k
 
 
-@kernel
+@shared_kernel
 def dtemperature_dh_jit(h_m: float) -> float:
     """dT/dHp [K/m] (ISA's lapse rate, whatever the deviation)."""
     if h_m < H_TROP_M:
@@ -64,7 +64,7 @@ def dtemperature_dh_jit(h_m: float) -> float:
     return 0.0
 
 
-@kernel
+@shared_kernel
 def pressure_jit(h_m: float) -> float:
     """Pressure [Pa] at pressure altitude h [m] (ISA's, by definition of Hp)."""
     if h_m < H_TROP_M:
@@ -72,13 +72,13 @@ def pressure_jit(h_m: float) -> float:
     return P_TROP_PA * math.exp(-G0 * (h_m - H_TROP_M) / (R_AIR * T_TROP_K))
 
 
-@kernel
+@shared_kernel
 def density_jit(h_m: float, dt_k: float = 0.0) -> float:
     """Density [kg/m^3]: p / (R T)."""
     return pressure_jit(h_m) / (R_AIR * temperature_jit(h_m, dt_k))
 
 
-@kernel
+@shared_kernel
 def sound_speed_jit(h_m: float, dt_k: float = 0.0) -> float:
     """Speed of sound [m/s]."""
     return math.sqrt(KAPPA * R_AIR * temperature_jit(h_m, dt_k))
@@ -90,7 +90,7 @@ def mach_to_tas_jit(mach: float, h_m: float, dt_k: float = 0.0) -> float:
     return mach * math.sqrt(KAPPA * R_AIR * temperature_jit(h_m, dt_k))
 
 
-@kernel
+@shared_kernel
 def tas_to_mach_jit(tas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     """Mach number of a TAS [m/s] at altitude h."""
     return tas_mps / math.sqrt(KAPPA * R_AIR * temperature_jit(h_m, dt_k))
@@ -111,7 +111,7 @@ def cas_to_tas_jit(cas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     return math.sqrt(2.0 / _MU * R_AIR * theta * (x ** _MU - 1.0))
 
 
-@kernel
+@shared_kernel
 def tas_to_cas_jit(tas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     """CAS [m/s] of a TAS [m/s] at altitude h: the inverse of Eq. (20)."""
     theta = temperature_jit(h_m, dt_k)
@@ -121,26 +121,26 @@ def tas_to_cas_jit(tas_mps: float, h_m: float, dt_k: float = 0.0) -> float:
     return math.sqrt(2.0 / _MU * P0_PA / RHO0 * (x ** _MU - 1.0))
 
 
-@kernel
+@shared_kernel
 def mach_to_cas_jit(mach: float, h_m: float) -> float:
     """CAS [m/s] of a Mach number at pressure altitude h (both are functions of the
     impact pressure over p: no temperature; evaluated through ISA's TAS)."""
     return tas_to_cas_jit(mach_to_tas_jit(mach, h_m, 0.0), h_m, 0.0)
 
 
-@kernel
+@shared_kernel
 def cas_to_mach_jit(cas_mps: float, h_m: float) -> float:
     """Mach number of a CAS [m/s] at pressure altitude h (no temperature, as above)."""
     return tas_to_mach_jit(cas_to_tas_jit(cas_mps, h_m, 0.0), h_m, 0.0)
 
 
-@kernel
+@shared_kernel
 def isa_jit(h_m: float, dt_k: float) -> tuple[float, float, float]:
     """(T [K], dT/dHp [K/m], p [Pa]) at pressure altitude h, with a single power or exp."""
     return isa_branch_jit(h_m, h_m, dt_k)
 
 
-@kernel
+@shared_kernel
 def isa_branch_jit(h_m: float, h_branch: float, dt_k: float) -> tuple[float, float, float]:
     """isa_jit with the layer (troposphere or stratosphere) chosen at h_branch: the
     integrator holds the layer over a step, so that no step straddles the tropopause's
@@ -152,14 +152,14 @@ def isa_branch_jit(h_m: float, h_branch: float, dt_k: float) -> tuple[float, flo
             P_TROP_PA * math.exp(-G0 * (h_m - H_TROP_M) / (R_AIR * T_TROP_K)))
 
 
-@kernel
+@shared_kernel
 def altitude_ratio_jit(theta: float, dt_k: float) -> float:
     """dHp/dz = T_ISA / T at temperature theta [K] (1.0 exactly at dT = 0): the pressure
     altitude rate over the geometric one."""
     return (theta - dt_k) / theta
 
 
-@kernel
+@shared_kernel
 def geometric_altitude_jit(h_m: float, dt_k: float) -> float:
     """Geometric (geopotential) altitude z [m] of pressure altitude h, sea-level pressure
     standard: z = Hp + dT/L ln(T_ISA(Hp)/T0) in the troposphere (the integral of
@@ -194,7 +194,7 @@ def impact_ratio_jit(cas_mps: float) -> float:
     return _impact_ratio(cas_mps)
 
 
-@kernel
+@shared_kernel
 def cas_law_jit(cas_mps: float, h_m: float, dt_k: float = 0.0) -> tuple[float, float]:
     """(V, dV/dz) of the constant-CAS speed law V_C(h) of Eq. (20) [m/s, 1/s] at pressure
     altitude h, the derivative over the geometric altitude z.
@@ -206,7 +206,7 @@ def cas_law_jit(cas_mps: float, h_m: float, dt_k: float = 0.0) -> tuple[float, f
     return cas_law_isa_jit(_impact_ratio(cas_mps), theta, dtheta, p)
 
 
-@kernel
+@shared_kernel
 def cas_law_isa_jit(q: float, theta: float, dtheta: float, p: float) -> tuple[float, float]:
     """(V, dV/dz) of the constant-CAS law from its impact ratio q, the temperature theta,
     its gradient dtheta = dT/dz over the geometric altitude and the pressure p."""
@@ -220,7 +220,7 @@ def cas_law_isa_jit(q: float, theta: float, dtheta: float, p: float) -> tuple[fl
     return v, 0.5 * dv2 / v
 
 
-@kernel
+@shared_kernel
 def mach_law_jit(mach: float, h_m: float, dt_k: float = 0.0) -> tuple[float, float]:
     """(V, dV/dz) of the constant-Mach speed law V_M(h) of Eq. (19) [m/s, 1/s] at pressure
     altitude h, the derivative over the geometric altitude (dT/dz = L T_ISA / T)."""
@@ -238,7 +238,7 @@ def pressure_to_altitude_jit(p_pa: float) -> float:
     return H_TROP_M - R_AIR * T_TROP_K / G0 * math.log(p_pa / P_TROP_PA)
 
 
-@kernel
+@shared_kernel
 def crossover_altitude_jit(cas_mps: float, mach: float) -> float:
     """Transition altitude h_TR [m] where the CAS and the Mach give the same TAS (Eqs. 4,
     9): a pressure altitude, the same at every temperature deviation (both speeds are

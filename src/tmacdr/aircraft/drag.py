@@ -6,18 +6,18 @@ import math
 
 import numpy as np
 
-from .._numba_cache import hot_kernel
+from .._numba_cache import shared_hot_kernel
 
 from .model import P_CD0, P_CD2
 
 
-@hot_kernel
+@shared_hot_kernel
 def drag_coefficient_jit(p: np.ndarray, cl: float, config: int) -> float:
     """C_D of a lift coefficient in a configuration (0 clean .. 3 landing with gear)."""
     return p[P_CD0 + config] + p[P_CD2 + config] * cl * cl
 
 
-@hot_kernel
+@shared_hot_kernel
 def lift_coefficient_for_drag_jit(p: np.ndarray, cd: float, config: int) -> float:
     """The C_L >= 0 at which the polar gives a C_D: the root used by Eq. (A8).
 

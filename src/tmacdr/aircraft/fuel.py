@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .._numba_cache import hot_kernel
+from .._numba_cache import shared_hot_kernel
 
 from ..atmosphere import pressure_jit, temperature_jit
 from ..constants import P0_PA, T0_K
@@ -33,14 +33,14 @@ _FT = FT_M    # BADA 3's coefficients are in ft and kt
 _KT = KT_MPS
 
 
-@hot_kernel
+@shared_hot_kernel
 def paper_sfc_jit(p: np.ndarray, mach: float, h_m: float, dt_k: float = 0.0) -> float:
     """Specific fuel consumption c [kg/(N s)] of Eqs. (B3)-(B4), theta the actual
     temperature ratio (T_ISA + dT) / T0."""
     return p[P_SFC_SL] * math.sqrt(temperature_jit(h_m, dt_k) / T0_K) * (1.0 + 1.2 * mach)
 
 
-@hot_kernel
+@shared_hot_kernel
 def fuel_flow_jit(p: np.ndarray, mode: int, thrust_n: float, mach: float, tas_mps: float,
                   h_m: float, config: int, dt_k: float = 0.0) -> float:
     """Fuel flow [kg/s] for a thrust [N] in a flight mode and configuration, at pressure

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .._numba_cache import hot_kernel, kernel
+from .._numba_cache import shared_hot_kernel, shared_kernel
 
 from ..atmosphere import pressure_jit, temperature_jit
 from ..constants import KAPPA, P0_PA, T0_K
@@ -47,21 +47,21 @@ _FT = FT_M    # BADA 3's coefficients are in ft and kt
 _KT = KT_MPS
 
 
-@kernel
+@shared_kernel
 def paper_lapse_jit(mach: float, h_m: float, dt_k: float = 0.0) -> float:
     """T / T_SL,RATE of Eqs. (B1)-(B2) at a Mach number and altitude, deviation dT."""
     return paper_lapse_isa_jit(mach, pressure_jit(h_m) / P0_PA,
                                temperature_jit(h_m, dt_k) / T0_K)
 
 
-@kernel
+@shared_kernel
 def paper_lapse_isa_jit(mach: float, delta: float, theta: float) -> float:
     """T / T_SL,RATE of Eqs. (B1)-(B2) from the pressure and temperature ratios."""
     ram = (1.0 + 0.5 * (KAPPA - 1.0) * mach * mach) ** (KAPPA / (KAPPA - 1.0))
     return delta / theta * ram * (1.0 - 0.49 * math.sqrt(mach))
 
 
-@hot_kernel
+@shared_hot_kernel
 def bada_temperature_factor_jit(p: np.ndarray, dt_k: float) -> float:
     """BADA 3's max climb thrust correction 1 - C_Tc5 dT_eff, dT_eff = dT - C_Tc4, with
     C_Tc5 dT_eff limited to [0, 0.4] and C_Tc5 >= 0 (user manual, Sec. 3.7.1)."""
@@ -70,7 +70,7 @@ def bada_temperature_factor_jit(p: np.ndarray, dt_k: float) -> float:
     return 1.0 - x
 
 
-@hot_kernel
+@shared_hot_kernel
 def bada_max_climb_isa_jit(p: np.ndarray, tas_mps: float, h_m: float) -> float:
     """BADA 3 maximum climb thrust [N] in ISA (engine type from the packed array)."""
     hp = h_m / _FT
@@ -86,13 +86,13 @@ def bada_max_climb_isa_jit(p: np.ndarray, tas_mps: float, h_m: float) -> float:
     return c1 * (1.0 - hp / c2) + c3 / v_kt  # piston
 
 
-@hot_kernel
+@shared_hot_kernel
 def bada_max_climb_jit(p: np.ndarray, tas_mps: float, h_m: float, dt_k: float) -> float:
     """BADA 3 maximum climb thrust [N] at pressure altitude h under the deviation dT."""
     return bada_max_climb_isa_jit(p, tas_mps, h_m) * bada_temperature_factor_jit(p, dt_k)
 
 
-@hot_kernel
+@shared_hot_kernel
 def thrust_jit(p: np.ndarray, rating: int, mach: float, tas_mps: float, h_m: float, config: int,
                dt_k: float = 0.0) -> float:
     """Thrust [N] of a rating (RATING_MCRZ or RATING_IDLE) in a configuration at pressure
@@ -101,7 +101,7 @@ def thrust_jit(p: np.ndarray, rating: int, mach: float, tas_mps: float, h_m: flo
                           temperature_jit(h_m, dt_k) / T0_K, config, h_m, dt_k)
 
 
-@hot_kernel
+@shared_hot_kernel
 def thrust_isa_jit(p: np.ndarray, rating: int, mach: float, tas_mps: float, h_m: float, delta: float,
                    theta: float, config: int, h_branch: float, dt_k: float) -> float:
     """thrust_jit with the pressure and (actual) temperature ratios already known; BADA's

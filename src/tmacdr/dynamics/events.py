@@ -17,7 +17,7 @@ import numpy as np
 
 from ..aircraft.model import P_HP_DES_M, P_THRUST_LAW
 from ..constants import H_TROP_M
-from .._numba_cache import hot_kernel, inner_kernel, kernel
+from .._numba_cache import inner_kernel, shared_hot_kernel, shared_kernel
 from .scheme import _hermite, _rhs, step_jit
 from .segments import (
     F_STOP,
@@ -37,7 +37,7 @@ from .segments import (
 from .wind import wind_at_jit
 
 
-@kernel
+@shared_kernel
 def _wrap(a: float) -> float:
     """Angle wrapped to (-pi, pi]."""
     two_pi = 2.0 * math.pi
@@ -75,7 +75,7 @@ def _event_g(event, ph, y, t, wind) -> float:
     return event.h_sw - y[IH]
 
 
-@hot_kernel
+@shared_hot_kernel
 def switch_altitude_jit(p: np.ndarray, h: float) -> float:
     """The highest altitude below h [m] where a descent's right-hand side jumps: BADA's
     Hp_des (descent thrust high/low) and the tropopause (dT/dh, so dV/dh of a Mach law);

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..constants import G0
-from .._numba_cache import hot_kernel, inner_kernel, kernel
+from .._numba_cache import inner_kernel, shared_hot_kernel, shared_kernel
 from .bundles import Forces
 from .segments import (
     ICHI,
@@ -35,7 +35,7 @@ from .segments import (
 )
 
 
-@kernel
+@shared_kernel
 def phi1234_jit(z: float) -> tuple[float, float, float, float]:
     """(phi1, phi2, phi3, phi4)(z), phi_k(z) = (e^z - sum_{j<k} z^j / j!) / z^k, by their
     Taylor series near 0 (where the closed forms cancel) and the recurrence
@@ -72,7 +72,7 @@ def _rhs(fc, y, dy, hb, t, wind) -> float:
     return rhs_trig_jit(fc.p, fc.phase, fc.rating, fc.cmu, fc.smu, y, dy, hb)
 
 
-@hot_kernel
+@shared_hot_kernel
 def gamma_coupling_jit(y: np.ndarray, f0: np.ndarray, a0: float, cmu: float, smu: float,
                        c: np.ndarray) -> None:
     """c = df/dgamma at y (f0 = f(y), a0 = d(dgamma/dt)/dgamma): the column of the
@@ -98,7 +98,7 @@ def gamma_coupling_jit(y: np.ndarray, f0: np.ndarray, a0: float, cmu: float, smu
         c[ICHI] = (smu / cmu * (a0 - G0 * math.sin(g) / v) / math.cos(g) + tg * f0[ICHI])
 
 
-@hot_kernel
+@shared_hot_kernel
 def step_jit(fc: Forces, y: np.ndarray, f0: np.ndarray, a0: float, h: float, expo: bool,
              out: np.ndarray, scratch: np.ndarray, t: float,
              wind: tuple[np.ndarray, np.ndarray] | None) -> None:

@@ -49,7 +49,7 @@ import math
 
 import numpy as np
 
-from .._numba_cache import hot_kernel, inner_kernel, kernel
+from .._numba_cache import inner_kernel, kernel, shared_hot_kernel, shared_kernel
 
 from ..aircraft.drag import drag_coefficient_jit, lift_coefficient_for_drag_jit
 from ..aircraft.fuel import FUEL_IDLE, FUEL_NOMINAL, fuel_flow_jit
@@ -108,7 +108,7 @@ F_DT = 10        # ISA temperature deviation [K] of the air the phase is flown i
 N_FIELDS = 11
 
 
-@hot_kernel
+@shared_hot_kernel
 def speed_law_jit(law: int, speed: float, h: float, dt_k: float = 0.0) -> tuple[float, float]:
     """(V, dV/dz) of a constant-Mach (Eq. 19) or constant-CAS (Eq. 20) law at pressure
     altitude h under the ISA deviation dT (dV/dz over the geometric altitude)."""
@@ -226,7 +226,7 @@ def rhs_jit(p: np.ndarray, phase: np.ndarray, rating: int, bank: float, y: np.nd
     rhs_trig_jit(p, phase, rating, math.cos(bank), math.sin(bank), y, dy, y[IH])
 
 
-@hot_kernel
+@shared_hot_kernel
 def rhs_trig_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu: float,
                  y: np.ndarray, dy: np.ndarray, hb: float) -> float:
     """rhs_jit with the bank angle given by its cosine and sine (constant over a piece) and
@@ -246,7 +246,7 @@ def rhs_trig_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
     return dgdg
 
 
-@kernel
+@shared_kernel
 def crab_heading_jit(crs: float, vh: float, we: float, wn: float) -> float:
     """The air heading [rad] whose ground track is the course crs in a wind (we, wn)
     [m/s east, north] at horizontal airspeed vh: crs - asin(crosswind / vh)."""
@@ -254,7 +254,7 @@ def crab_heading_jit(crs: float, vh: float, we: float, wn: float) -> float:
     return crs - math.asin(min(max(s, -0.99), 0.99))
 
 
-@hot_kernel
+@shared_hot_kernel
 def rhs_wind_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu: float,
                y: np.ndarray, dy: np.ndarray, hb: float, t: float, wax: np.ndarray,
                wval: np.ndarray, crs: float) -> float:
@@ -310,7 +310,7 @@ def rhs_wind_jit(p: np.ndarray, phase: np.ndarray, rating: int, cmu: float, smu:
     return dgdg
 
 
-@kernel
+@shared_kernel
 def initial_descent_gamma_jit(p: np.ndarray, phase: np.ndarray, h: float, m: float,
                               bank: float, dt_k: float, ddt_dh: float) -> float:
     """Initial gamma of a speed-law descent from the normal-force equation without
@@ -339,7 +339,7 @@ def initial_descent_gamma_jit(p: np.ndarray, phase: np.ndarray, h: float, m: flo
     return gamma
 
 
-@hot_kernel
+@shared_hot_kernel
 def deviation_jit(phase: np.ndarray, y: np.ndarray, t: float,
                   wind: tuple[np.ndarray, np.ndarray] | None) -> tuple[float, float]:
     """The ISA deviation at the state y at time t [K] and its vertical gradient [K/m]:
@@ -351,7 +351,7 @@ def deviation_jit(phase: np.ndarray, y: np.ndarray, t: float,
     return phase[F_DT], 0.0
 
 
-@hot_kernel
+@shared_hot_kernel
 def stop_value_jit(phase: np.ndarray, y: np.ndarray, r0: float, dt_k: float) -> float:
     """The monitored quantity of a phase's stop condition (Sec. III.C.2) minus its target;
     ``dt_k`` the ISA deviation at y [K] (``deviation_jit``)."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._numba_cache import hot_kernel, inner_kernel, kernel
+from .._numba_cache import inner_kernel, kernel, shared_hot_kernel
 
 
 @inner_kernel
@@ -59,7 +59,7 @@ def _bracket_branch(axes, start: int, n: int, x: float, xb: float):
     return i, (x - x0) * inv, inv
 
 
-@hot_kernel
+@shared_hot_kernel
 def temperature_at_jit(axes: np.ndarray, vals: np.ndarray, t: float, h: float, lat: float,
                        lon: float, hb: float) -> tuple[float, float, float, float, float]:
     """The temperature-deviation field (the third component of ``vals``) at time t [s],
@@ -105,7 +105,7 @@ def temperature_at_jit(axes: np.ndarray, vals: np.ndarray, t: float, h: float, l
     return f, ft, fh, fla, flo
 
 
-@hot_kernel
+@shared_hot_kernel
 def field_level_below_jit(wind: tuple[np.ndarray, np.ndarray] | None, h: float) -> float:
     """The highest altitude node of the grid below h [m] if it carries a temperature field
     (-inf otherwise, or if none): the field's dT/dh jumps there, and with it dV/dh of a
@@ -123,7 +123,7 @@ def field_level_below_jit(wind: tuple[np.ndarray, np.ndarray] | None, h: float) 
     return best
 
 
-@hot_kernel
+@shared_hot_kernel
 def wind_at_jit(axes: np.ndarray, vals: np.ndarray, t: float, h: float, lat: float,
                 lon: float) -> tuple[float, float]:
     """(u, v) [m/s] of the packed grid at time t [s], pressure altitude h [m], lat, lon."""

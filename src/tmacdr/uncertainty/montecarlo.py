@@ -287,8 +287,9 @@ class Assessment:
                  f"{self.model.wind_sigma_mps:g} m/s, temperature sigma "
                  f"{self.model.temperature_sigma_k:g} K (truncated at "
                  f"{self.model.truncate:g} sigma)"),
-                 (f"P(LoS) = {100 * self.p_los:.2f} % ({int(self.los.sum())} samples; 95 % "
-                 f"interval {100 * lo:.2f}-{100 * hi:.2f} %)")]
+                 (f"P(LoS) = {100 * self.p_los:.2f} % ({int(self.los.sum())} of "
+                  f"{self.samples - int(self.failed.sum())} samples flown; 95 % interval "
+                  f"{100 * lo:.2f}-{100 * hi:.2f} %)")]
         if fin.size:
             lines.append("least margin per sample: "
                          + ", ".join(f"p{p:02d} {np.percentile(fin, p):.3f}"

@@ -149,3 +149,24 @@ def test_scenario_wind_section_reaches_every_flight(tmp_path):
         with_wind("  wind: {from_deg: 270}\n")
     with pytest.raises(UserError, match="settings.wind.file"):
         with_wind("  wind: {file: missing.nc}\n")
+
+
+@pytest.mark.parametrize("weather", [Weather(), Weather(ConstantWind(0.0, 0.0)),
+                                     Weather(WindProfile((0.0, 9000.0), (-15.0, 25.0),
+                                                         (10.0, -20.0)))],
+                         ids=["still", "calm", "crosswinds"])
+def test_turn_capture_reads_the_ground_track(weather):
+    """The resolution's executability check (a fly-by turn must end on its next leg) holds
+    in wind too: the turn ends when the ground track reaches the course, so the heading is
+    off by the crab angle there. (It read the heading, and found no turn captured in any
+    wind: inf for every flight, nominal included, so in wind the check never applied.)"""
+    import dataclasses
+
+    from tmacdr.resolution.trajectories import turn_capture_error
+
+    intent = arrival()
+    traj = predict(intent, weather=weather)
+    assert np.any(traj.bank != 0.0)
+    assert turn_capture_error(traj, intent) < 1.0
+    off = dataclasses.replace(traj, chi=np.mod(traj.chi + 0.1, 2 * np.pi))
+    assert turn_capture_error(off, intent) == math.inf

@@ -54,6 +54,16 @@ class Trajectory:
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
+    def ground_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """(ground speed [m/s], ground track [rad, 0..2pi)) at every sample: the horizontal
+        air velocity plus the wind (with no wind: V cos(gamma) and the heading)."""
+        gs = self.tas * np.cos(self.gamma)
+        if self.wind_u is None or self.wind_v is None:
+            return gs, np.mod(self.chi, 2 * np.pi)
+        ge = gs * np.sin(self.chi) + self.wind_u
+        gn = gs * np.cos(self.chi) + self.wind_v
+        return np.hypot(ge, gn), np.mod(np.arctan2(ge, gn), 2 * np.pi)
+
     def deviation_k(self) -> np.ndarray:
         """The ISA temperature deviation [K] the aircraft flew in, at every sample."""
         if self.isa_deviation_k is not None:
@@ -137,13 +147,8 @@ class Trajectory:
         """
         import pandas as pd
 
-        gs = self.tas * np.cos(self.gamma)
-        track = np.mod(rad_to_deg(self.chi), 360.0)
-        if self.wind_u is not None and self.wind_v is not None:
-            ge = gs * np.sin(self.chi) + self.wind_u
-            gn = gs * np.cos(self.chi) + self.wind_v
-            gs = np.hypot(ge, gn)
-            track = np.mod(rad_to_deg(np.arctan2(ge, gn)), 360.0)
+        gs, track_rad = self.ground_velocity()
+        track = np.mod(rad_to_deg(track_rad), 360.0)
 
         vs = self.tas * np.sin(self.gamma)
         dt_k = self.deviation_k()

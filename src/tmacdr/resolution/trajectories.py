@@ -34,15 +34,17 @@ def turn_capture_error(traj: Trajectory, intent: FlightIntent) -> float:
     leg) cannot capture the next leg: the predictor then flies on, off the route; such a
     lateral profile is not executable (Sec. II: patterns "must be physically executable").
     Each end of a bank interval is matched, in route order, with the first later leg
-    whose course the heading has reached; inf when none is reached."""
+    whose course the ground track has reached (in still air the heading; in wind the
+    heading differs from the course by the crab angle); inf when none is reached."""
     route = build_route(intent)
+    _, track = traj.ground_velocity()
     bank = traj.bank != 0.0
     ends = np.flatnonzero(bank[:-1] & ~bank[1:]) + 1
     worst = 0.0
     leg = 0
     tol = math.radians(0.5)
     for i in ends:
-        d = np.abs(np.remainder(traj.chi[i] - route.course + math.pi, 2.0 * math.pi) - math.pi)
+        d = np.abs(np.remainder(track[i] - route.course + math.pi, 2.0 * math.pi) - math.pi)
         later = np.flatnonzero(d[leg + 1:] < tol)
         if later.size == 0:
             return math.inf

@@ -190,8 +190,6 @@ def inner_kernel(fn: Callable[..., Any]) -> Any:
                 no_cpython_wrapper=True)(fn)
 
 
-
-
 class _SharedKernel(CPUDispatcher):
     """A kernel compiled for the kernels that call it without a CPython entry point (see
     ``shared_kernel``). A call from Python goes to its twin: the same code under the name

@@ -146,7 +146,6 @@ def _figures(scenario, nominal, view: ResolutionView | None) -> dict[str, bytes]
     return {k: _png_bytes(f) for k, f in figs.items()}
 
 
-
 def _asset(name: str) -> str:
     """A JS or CSS file of the package (``report_assets/``), as text."""
     return (importlib.resources.files("tmacdr") / "report_assets" / name).read_text(encoding="utf-8")

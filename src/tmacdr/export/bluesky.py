@@ -22,7 +22,6 @@ MACH_SEGMENTS = frozenset({"cruise Mach change", "cruise", "CSR-TOD deceleration
                            "level to TOD*", "Mach descent"})
 
 
-
 def bluesky_time(t_s: float) -> str:
     """BlueSky's three-field timestamp HH:MM:SS.hh (t >= 0, rounded to 0.01 s)."""
     if t_s < 0:

@@ -27,7 +27,6 @@ TRAFFIC_COLUMNS = ("flight_id", "callsign", "icao24", "typecode", "timestamp", "
 """The columns `traffic` knows, in its units (deg, ft, kt, ft/min)."""
 
 
-
 def icao24_of(flight_id: str) -> str:
     """A stable pseudo ICAO 24-bit address (6 hex digits) for a simulated flight id."""
     return f"{zlib.crc32(flight_id.encode()) & 0xFFFFFF:06x}"

@@ -61,7 +61,6 @@ def verify(problem: ResolutionProblem, x: ArrayLike, sampled: det.DetectionSetti
     return not reasons, exact, samp, "; ".join(reasons)
 
 
-
 @dataclass(frozen=True, eq=False)
 class Rescue:
     """What ``reach_valid_then_polish`` ran: SLSQP towards the valid set (``reach``), then

@@ -317,7 +317,6 @@ def _fmt(x) -> str:
     return f"{x:>8.3f}" if x is not None else f"{'-':>8}"
 
 
-
 def _unsafe(c: Chunk) -> int:
     """The chunk's samples with a loss of separation or not flown."""
     m = c.margins[~c.failed]

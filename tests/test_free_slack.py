@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from tmacdr.cli import build_parser, main
-from tmacdr.cli._robust import ROBUST_MIN_FREE_NM, min_free_length_m
+from tmacdr.cli._robust import min_free_length_m
+from tmacdr.resolution.free_length import ROBUST_MIN_FREE_NM
 from tmacdr.errors import UserError
 from tmacdr.resolution import ProblemSettings, ResolutionProblem, phase1, solve
 from tmacdr.resolution.free_length import check_reachable, free_length_m
@@ -184,3 +185,13 @@ def test_the_report_states_each_free_segment(case, tmp_path):
     for i in r.problem.unlocked:
         want = f"free segment {float(m_to_nm(free_length_m(r.resolved[i]))):.2f} NM"
         assert want in page
+
+
+def test_the_help_states_the_robust_default(capsys):
+    """`solve --help` says the robust modes' default in NM (it once printed the constant's
+    name), and the number is the constant's."""
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"{ROBUST_MIN_FREE_NM:g} with --buffer or --target-plos" in text
+    assert "ROBUST_MIN_FREE_NM" not in text

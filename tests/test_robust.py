@@ -260,6 +260,34 @@ def test_sweep_command_writes_the_table(merge, tmp_path, capsys):
     assert main(["sweep", str(p), "--out", str(tmp_path / "t.xlsx"), "--quiet"]) == 2
 
 
+def test_sweep_points_keep_the_least_free_segment_of_solve(merge):
+    """A sweep point is `tmacdr solve` at its buffer: the robust modes' 2 NM least free
+    segment above 0 and the paper's 0 at 0 (it solved every point at 0 before), or
+    `--min-free-nm` for every point; the row says which."""
+    from tmacdr.batch import SerialRunner
+    from tmacdr.batch.sweep import SweepSource, grid, run_sweep
+    from tmacdr.resolution.free_length import ROBUST_MIN_FREE_NM
+    from tmacdr.units import nm_to_m
+
+    p, sc = merge
+    src = SweepSource.of_scenario(sc, str(p))
+    t = run_sweep(src, grid([3], None, [0.0, 0.1]), SerialRunner(), max_iterations=20)
+    assert list(t["min_free_nm"]) == [0.0, ROBUST_MIN_FREE_NM]
+    for buffer, least in ((0.0, 0.0), (0.1, ROBUST_MIN_FREE_NM)):
+        res = solve(sc, seed=3, max_iterations=20, separation_buffer=buffer,
+                    min_free_length_m=float(nm_to_m(least)))
+        row = t[t["buffer"] == buffer].iloc[0]
+        assert row["cost_deg"] == pytest.approx(res.final_cost, rel=1e-12)
+    # a binding least free segment (the answer at 0.1 keeps 37.1 NM on one aircraft)
+    one = run_sweep(src, grid([3], None, [0.1]), SerialRunner(), max_iterations=20,
+                    min_free_nm=39.0)
+    res = solve(sc, seed=3, max_iterations=20, separation_buffer=0.1,
+                min_free_length_m=float(nm_to_m(39.0)))
+    assert list(one["min_free_nm"]) == [39.0]
+    assert one["cost_deg"].iloc[0] == pytest.approx(res.final_cost, rel=1e-12)
+    assert res.final_cost > t["cost_deg"].iloc[1] + 1e-3
+
+
 def test_a_sample_not_flown_counts_as_unsafe_in_the_search():
     """P(LoS) is over the samples flown; the search's criterion counts a sample that could
     not be flown as a loss: 1 loss and 1 failure in 4 samples is P(LoS) 1/3, unsafe 2/4."""

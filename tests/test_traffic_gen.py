@@ -143,5 +143,5 @@ def test_a_loaded_scenario_generates_from_its_text_not_its_file(bank_text, tmp_p
     p.unlink()
     assert generate(src.scenario(), GeneratorSettings(rate_per_h=30, hours=0.4,
                                                       seed=5)) == bank_text
-    row = sweep_point(src, 0.15, 0, 5, 20.0, 1, 0.0)
+    row = sweep_point(src, 0.15, 0, 5, None, 20.0, 1, 0.0)
     assert row["aircraft"] == 3 and row["rate_per_h"] == 20.0      # round(20 x 0.15)

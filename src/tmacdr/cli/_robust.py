@@ -36,15 +36,11 @@ def add_robust_arguments(p: argparse.ArgumentParser) -> None:
     add_batch_arguments(p)
 
 
-ROBUST_MIN_FREE_NM = 2.0
-"""The least free segment [NM] of the robust modes (``--buffer``, ``--target-plos``) when
-``--min-free-nm`` is not given (docs/robustness.md, "A least free segment")."""
-
-
 def min_free_length_m(args: argparse.Namespace) -> float:
     """The least free segment of the solve [m]: ``--min-free-nm`` when given, else
     ``ROBUST_MIN_FREE_NM`` with ``--buffer`` or ``--target-plos`` and 0 (the paper's)
     without."""
+    from ..resolution.free_length import ROBUST_MIN_FREE_NM
     from ..units import nm_to_m
 
     value = getattr(args, "min_free_nm", None)

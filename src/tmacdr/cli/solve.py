@@ -81,8 +81,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--min-free-nm", type=float, default=None, metavar="X",
                    help="keep every unlocked aircraft's free (closure) level segment at "
                         "least X NM long, room for the errors of the air (default 0, the "
-                        "paper's, for a plain solve; ROBUST_MIN_FREE_NM with --buffer or "
-                        "--target-plos; docs/robustness.md)")
+                        "paper's, for a plain solve; 2 with --buffer or --target-plos; "
+                        "docs/robustness.md)")
     from ._robust import add_robust_arguments  # --buffer, --target-plos (robust's)
 
     add_robust_arguments(p)

@@ -7,6 +7,7 @@ Exit codes: 0 swept (whatever each point's outcome: the table says); 2 a user er
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from typing import Any
@@ -60,6 +61,9 @@ def register(subparsers: Any) -> None:
                    help="also assess each answer with N Monte Carlo samples (default 0: no)")
     p.add_argument("--max-iterations", type=int, default=50, metavar="N",
                    help="phase 1's iteration limit per solve (default 50)")
+    p.add_argument("--min-free-nm", type=float, default=None, metavar="X",
+                   help="every aircraft keeps a free (closure) segment of at least X NM "
+                        "(default: 2 at a buffer above 0, as solve --buffer; 0 at 0)")
     p.add_argument("--out", metavar="FILE", help="write the table (.parquet or .csv)")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     add_batch_arguments(p)
@@ -80,6 +84,11 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"--out: {args.out}: give a .parquet or .csv file name")
     if args.samples < 0 or args.max_iterations < 0 or not args.hours > 0:
         raise UserError("--samples/--max-iterations: must be >= 0, --hours > 0")
+    if args.min_free_nm is not None and not (math.isfinite(args.min_free_nm)
+                                             and args.min_free_nm >= 0.0):
+        raise UserError(f"--min-free-nm: must be a number >= 0 (NM), got "
+                        f"{args.min_free_nm:g}; give e.g. --min-free-nm 1, or 0 for the "
+                        "paper's closure")
     source = SweepSource.of_scenario(sc, args.scenario)
     points = grid(args.seeds, args.rates, args.buffers)
     t0 = time.perf_counter()
@@ -94,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"sweep: {source.name}: {len(points)} points on {runner.workers} "
                   f"worker(s) ({runner.name})", file=sys.stderr, flush=True)
         table = run_sweep(source, points, runner, hours=args.hours, samples=args.samples,
-                          max_iterations=args.max_iterations, progress=progress)
+                          max_iterations=args.max_iterations, progress=progress,
+                          min_free_nm=args.min_free_nm)
     wall = time.perf_counter() - t0
     with_rate = args.rates is not None
     shown = table if with_rate else table.drop(columns=["rate_per_h"])

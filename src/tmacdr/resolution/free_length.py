@@ -19,6 +19,10 @@ from ..units import m_to_nm
 from .problem import ResolutionProblem
 from .values import Failed
 
+ROBUST_MIN_FREE_NM = 2.0
+"""The least free segment [NM] of the robust modes (``solve --buffer``/``--target-plos``,
+a sweep's points with a buffer) when none is given (docs/robustness.md, "A least free
+segment")."""
 PROBE_DRAWS = 64
 """Random parameter vectors tried per aircraft whose nominal is short of L_min."""
 

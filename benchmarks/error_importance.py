@@ -2,10 +2,12 @@
 alone, the others set to 0, on a scenario's boundary answer and on its robust answer.
 
     python benchmarks/error_importance.py [SCENARIO] [--samples 1000] [--target 0.01]
-                                          [--workers 1] [--dir DIR] [--json]
+                                          [--min-free-nm X] [--workers 1] [--dir DIR]
+                                          [--json]
 
 solves SCENARIO (default madrid-2) twice into DIR (default a temporary directory):
-``solve --out DIR/boundary`` and ``solve --target-plos TARGET --out DIR/robust``, then runs
+``solve --out DIR/boundary`` and ``solve --target-plos TARGET --out DIR/robust`` (both
+with ``--min-free-nm X`` when given; the robust one's default is 2 NM), then runs
 ``assess`` on each with one error model at its default and every other at 0 (and once
 with all), and prints one markdown row per (plan, error): P(LoS) %, its 95 % interval, and
 the least margin's 1st percentile, median and minimum over the samples.
@@ -45,17 +47,19 @@ def main() -> None:
     ap.add_argument("scenario", nargs="?", default="madrid-2")
     ap.add_argument("--samples", type=int, default=1000)
     ap.add_argument("--target", type=float, default=0.01)
+    ap.add_argument("--min-free-nm", type=float, default=None)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--dir", type=Path, default=None)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
     root = a.dir or Path(tempfile.mkdtemp(prefix="tmacdr-importance-"))
     plans = {"boundary": root / "boundary", "robust": root / "robust"}
+    slack = [] if a.min_free_nm is None else ["--min-free-nm", str(a.min_free_nm)]
     if not plans["boundary"].exists():
-        _tmacdr("solve", a.scenario, "--out", str(plans["boundary"]))
+        _tmacdr("solve", a.scenario, "--out", str(plans["boundary"]), *slack)
     if not plans["robust"].exists():
         _tmacdr("solve", a.scenario, "--target-plos", str(a.target), "--out",
-                str(plans["robust"]), "--workers", str(a.workers))
+                str(plans["robust"]), "--workers", str(a.workers), *slack)
     rows = []
     for plan, path in plans.items():
         for only in [*ERRORS, None]:
@@ -63,8 +67,12 @@ def main() -> None:
                         root / f"{plan}-{(only or 'all').replace(' ', '-')}.json")
             m = d["min_margin"]
             lo, hi = d["p_los_ci95"]
+
+            def pct(x: float | None) -> float | None:
+                return None if x is None else 100.0 * x
+
             rows.append({"plan": plan, "error": only or "all together",
-                         "p_los_pct": 100.0 * d["p_los"], "ci95_pct": [100.0 * lo, 100.0 * hi],
+                         "p_los_pct": pct(d["p_los"]), "ci95_pct": [pct(lo), pct(hi)],
                          "margin_p01": m["p01"], "margin_p50": m["p50"],
                          "margin_min": m["min"], "failed": d["failed"]})
     if a.json:
@@ -75,11 +83,16 @@ def main() -> None:
     print("| plan | error alone | P(LoS) % | 95 % interval | least margin p01 / p50 / min | "
           "not flown |")
     print("|---|---|---:|---|---|---:|")
+    def num(x: float | None, fmt: str) -> str:
+        # None: no sample was flown (a margin or P(LoS) over none)
+        return "-" if x is None else format(x, fmt)
+
     for r in rows:
         lo, hi = r["ci95_pct"]
-        print(f"| {r['plan']} | {r['error']} | {r['p_los_pct']:.2f} | {lo:.2f}-{hi:.2f} | "
-              f"{r['margin_p01']:.3f} / {r['margin_p50']:.3f} / {r['margin_min']:.3f} | "
-              f"{r['failed']} |")
+        margins = " / ".join(num(r[k], ".3f") for k in ("margin_p01", "margin_p50",
+                                                         "margin_min"))
+        print(f"| {r['plan']} | {r['error']} | {num(r['p_los_pct'], '.2f')} | "
+              f"{num(lo, '.2f')}-{num(hi, '.2f')} | {margins} | {r['failed']} |")
 
 
 if __name__ == "__main__":

@@ -82,18 +82,27 @@ class Weather:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "isa_deviation_k", isa_deviation(self.isa_deviation_k))
-        if self.temperature is not None:
-            _check_total_deviation(self.isa_deviation_k, self.temperature.to_grid())
+        if self._field_grid is not None:
+            _check_total_deviation(self.isa_deviation_k, self._field_grid)
+
+    # the models' grids, built (and checked) once per value: every prediction asks
+    @cached_property
+    def _wind_grid(self) -> WindGrid:
+        return self.wind.to_grid()
+
+    @cached_property
+    def _field_grid(self) -> TemperatureGrid | None:
+        return None if self.temperature is None else self.temperature.to_grid()
 
     @property
     def is_calm(self) -> bool:
         """No wind anywhere (the deviation may still be non-zero)."""
-        return self.wind.to_grid().is_calm
+        return self._wind_grid.is_calm
 
     @property
     def has_temperature_field(self) -> bool:
         """A deviation field is given and it is not zero everywhere."""
-        return self.temperature is not None and bool(np.any(self.temperature.to_grid().dt_k))
+        return self._field_grid is not None and bool(np.any(self._field_grid.dt_k))
 
     @property
     def is_standard(self) -> bool:
@@ -110,12 +119,10 @@ class Weather:
 
     @cached_property
     def _packed(self) -> tuple[np.ndarray, np.ndarray] | None:
-        has_field = self.has_temperature_field
-        wind = self.wind.to_grid()
-        if not has_field:
+        wind = self._wind_grid
+        temp = self._field_grid
+        if temp is None or not self.has_temperature_field:
             return None if wind.is_calm else wind.packed()
-        assert self.temperature is not None
-        temp = self.temperature.to_grid()
         if wind.is_calm:
             return temp.packed()
         axes = [union_axis(a, b) for a, b in ((wind.t_s, temp.t_s), (wind.h_m, temp.h_m),
@@ -139,32 +146,32 @@ class Weather:
     def wind_at(self, t_s: ArrayLike, h_m: ArrayLike, lat: ArrayLike, lon: ArrayLike
                 ) -> tuple[np.ndarray, np.ndarray]:
         """(u, v) [m/s] at points (broadcast arrays; rad, m, s)."""
-        return self.wind.to_grid().at(t_s, h_m, lat, lon)
+        return self._wind_grid.at(t_s, h_m, lat, lon)
 
     def deviation_at(self, t_s: ArrayLike, h_m: ArrayLike, lat: ArrayLike, lon: ArrayLike
                      ) -> np.ndarray:
         """The ISA deviation dT [K] at points (broadcast arrays; s, m pressure altitude,
         rad, rad): ``isa_deviation_k`` plus the field."""
-        if self.temperature is None:
+        if self._field_grid is None:
             shape = np.broadcast_shapes(*(np.shape(x) for x in (t_s, h_m, lat, lon)))
             return np.full(shape, self.isa_deviation_k)
-        return self.isa_deviation_k + self.temperature.to_grid().at(t_s, h_m, lat, lon)
+        return self.isa_deviation_k + self._field_grid.at(t_s, h_m, lat, lon)
 
     def plus_wind(self, du_mps: float, dv_mps: float) -> Weather:
         """The same weather with a constant (u, v) error added to the wind."""
-        g = self.wind.to_grid()
+        g = self._wind_grid
         return replace(self, wind=WindGrid(g.t_s, g.h_m, g.lat, g.lon, g.u + du_mps,
                                            g.v + dv_mps))
 
     def plus_wind_grid(self, error: WindGrid) -> Weather:
         """The same weather with a gridded wind error added (on the union grid)."""
-        return replace(self, wind=self.wind.to_grid().plus(error))
+        return replace(self, wind=self._wind_grid.plus(error))
 
     def plus_temperature_grid(self, error: TemperatureGrid) -> Weather:
         """The same weather with a gridded deviation error added to the field (on the
         union grid; the error is the field if there was none)."""
-        base = self.temperature
-        return replace(self, temperature=error if base is None else base.to_grid().plus(error))
+        base = self._field_grid
+        return replace(self, temperature=error if base is None else base.plus(error))
 
 
 def _check_total_deviation(constant_k: float, grid: TemperatureGrid) -> None:

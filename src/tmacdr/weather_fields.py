@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -200,7 +201,12 @@ class TemperatureGrid:
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
         """(axes, values) in the kernels' layout, values (nt, nh, nlat, nlon, 3) holding
-        (0, 0, dT): the field in still air."""
+        (0, 0, dT): the field in still air. Built once per (frozen) value: ``at`` reads
+        it at every call."""
+        return self._packed
+
+    @cached_property
+    def _packed(self) -> tuple[np.ndarray, np.ndarray]:
         zero = np.zeros_like(self.dt_k)
         return (pack_axes([self.t_s, self.h_m, self.lat, self.lon]),
                 np.ascontiguousarray(np.stack([zero, zero, self.dt_k], axis=-1)))

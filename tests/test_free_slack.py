@@ -16,13 +16,15 @@ import pytest
 
 from tmacdr.cli import build_parser, main
 from tmacdr.cli._robust import min_free_length_m
-from tmacdr.resolution.free_length import ROBUST_MIN_FREE_NM
+from tmacdr.resolution.free_length import ROBUST_MIN_FREE_M
 from tmacdr.errors import UserError
 from tmacdr.resolution import ProblemSettings, ResolutionProblem, phase1, solve
 from tmacdr.resolution.free_length import check_reachable, free_length_m
 from tmacdr.scenario import load_scenario
 from tmacdr.units import m_to_nm, nm_to_m
 from test_resolution import merge_yaml
+
+ROBUST_MIN_FREE_NM = float(m_to_nm(ROBUST_MIN_FREE_M))   # the robust default, as the flag says it
 
 # L=0's answer on this case, computed on main before L_min existed (c71d5e7)
 TODAY_X = [148.7117873606888, 41.20496757289448, -0.8045946956292633, 175.4258,

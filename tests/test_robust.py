@@ -266,8 +266,10 @@ def test_sweep_points_keep_the_least_free_segment_of_solve(merge):
     `--min-free-nm` for every point; the row says which."""
     from tmacdr.batch import SerialRunner
     from tmacdr.batch.sweep import SweepSource, grid, run_sweep
-    from tmacdr.resolution.free_length import ROBUST_MIN_FREE_NM
-    from tmacdr.units import nm_to_m
+    from tmacdr.resolution.free_length import ROBUST_MIN_FREE_M
+    from tmacdr.units import m_to_nm, nm_to_m
+
+    ROBUST_MIN_FREE_NM = float(m_to_nm(ROBUST_MIN_FREE_M))
 
     p, sc = merge
     src = SweepSource.of_scenario(sc, str(p))
@@ -280,7 +282,7 @@ def test_sweep_points_keep_the_least_free_segment_of_solve(merge):
         assert row["cost_deg"] == pytest.approx(res.final_cost, rel=1e-12)
     # a binding least free segment (the answer at 0.1 keeps 37.1 NM on one aircraft)
     one = run_sweep(src, grid([3], None, [0.1]), SerialRunner(), max_iterations=20,
-                    min_free_nm=39.0)
+                    min_free_length_m=float(nm_to_m(39.0)))
     res = solve(sc, seed=3, max_iterations=20, separation_buffer=0.1,
                 min_free_length_m=float(nm_to_m(39.0)))
     assert list(one["min_free_nm"]) == [39.0]

@@ -2,8 +2,9 @@
 grid of seeds, arrival rates and separation buffers, each point an independent task.
 
 A point without a rate solves the given scenario with that phase-1 seed and buffer, and
-the least free segment ``min_free_nm`` (default: the robust modes' 2 NM at a buffer above
-0, the paper's 0 at 0, as ``tmacdr solve`` with and without ``--buffer``). A
+the least free segment ``min_free_length_m`` (default: the robust modes' 2 NM at a buffer
+above 0, the paper's 0 at 0, as ``tmacdr solve`` with and without ``--buffer``; the table
+states it in NM). A
 point with a rate first generates a busy-hour bank on the scenario's airspace
 (``tmacdr.traffic_gen``: ``rate`` arrivals an hour for ``hours``, generator seed = the
 point's seed), then solves it the same way. The scenario travels to the workers as its
@@ -37,8 +38,8 @@ if TYPE_CHECKING:
     from ..scenario import Scenario
     from .engine import Runner
 
-COLUMNS = ("rate_per_h", "seed", "buffer", "min_free_nm", "aircraft", "nominal_conflicts", "feasible",
-           "conflicts", "min_margin", "cost_deg", "extra_fuel_kg", "delay_s", "p_los",
+COLUMNS = ("rate_per_h", "seed", "buffer", "min_free_nm", "aircraft", "nominal_conflicts",
+           "feasible", "conflicts", "min_margin", "cost_deg", "extra_fuel_kg", "delay_s", "p_los",
            "samples_failed", "wall_s")
 
 
@@ -82,23 +83,23 @@ def grid(seeds: Sequence[int], rates: Sequence[float] | None,
     return [(r, int(s), float(b)) for r, s, b in itertools.product(rs, seeds, buffers)]
 
 
-def point_min_free_nm(buffer: float, min_free_nm: float | None) -> float:
-    """The least free segment [NM] a point is solved with: ``min_free_nm`` if given, else
-    the robust modes' default with a buffer above 0 and the paper's 0 without."""
-    from ..resolution.free_length import ROBUST_MIN_FREE_NM
+def point_min_free_m(buffer: float, min_free_length_m: float | None) -> float:
+    """The least free segment [m] a point is solved with: ``min_free_length_m`` if given,
+    else the robust modes' default with a buffer above 0 and the paper's 0 without."""
+    from ..resolution.free_length import ROBUST_MIN_FREE_M
 
-    if min_free_nm is not None:
-        return float(min_free_nm)
-    return ROBUST_MIN_FREE_NM if buffer > 0.0 else 0.0
+    if min_free_length_m is not None:
+        return float(min_free_length_m)
+    return ROBUST_MIN_FREE_M if buffer > 0.0 else 0.0
 
 
 def sweep_point(source: SweepSource, hours: float, samples: int, max_iterations: int,
-                min_free_nm: float | None, rate: float | None, seed: int,
+                min_free_length_m: float | None, rate: float | None, seed: int,
                 buffer: float) -> dict:
     """Solve (and assess) one point of the sweep; the row of the table (module doc)."""
     from ..resolution import solve
     from ..uncertainty import ErrorModel, assess, resolved_plan
-    from ..units import nm_to_m
+    from ..units import m_to_nm
 
     t0 = time.perf_counter()
     if rate is None:
@@ -111,9 +112,9 @@ def sweep_point(source: SweepSource, hours: float, samples: int, max_iterations:
                                                              hours=hours, seed=int(seed)))
         sc = parse_scenario(text, f"{source.name} bank, rate {rate:g}/h, seed {seed}",
                             Path(source.path) if source.path else None)
-    least = point_min_free_nm(buffer, min_free_nm)
+    least = point_min_free_m(buffer, min_free_length_m)
     res = solve(sc, seed=seed, max_iterations=max_iterations, separation_buffer=buffer,
-                min_free_length_m=float(nm_to_m(least)))
+                min_free_length_m=least)
     s = res.summary()
     p_los, failed = math.nan, 0
     if samples > 0 and res.feasible:
@@ -122,7 +123,7 @@ def sweep_point(source: SweepSource, hours: float, samples: int, max_iterations:
     fin = res.final_report
     return {
         "rate_per_h": math.nan if rate is None else float(rate), "seed": int(seed),
-        "buffer": float(buffer), "min_free_nm": least, "aircraft": len(sc.flights),
+        "buffer": float(buffer), "min_free_nm": float(m_to_nm(least)), "aircraft": len(sc.flights),
         "nominal_conflicts": len(res.nominal_report.conflicts()),
         "feasible": bool(res.feasible),
         "conflicts": len(fin.conflicts()) if fin is not None else -1,
@@ -138,17 +139,17 @@ def sweep_point(source: SweepSource, hours: float, samples: int, max_iterations:
 def run_sweep(source: SweepSource, points: Sequence[tuple], runner: Runner,
               hours: float = 1.0, samples: int = 0, max_iterations: int = 50,
               progress: Callable[[int, int], None] | None = None,
-              min_free_nm: float | None = None) -> pd.DataFrame:
+              min_free_length_m: float | None = None) -> pd.DataFrame:
     """Every point as a task of ``runner``; the table (a pandas DataFrame, ``COLUMNS``,
-    in the grid's order). ``min_free_nm``: the least free segment of every point
-    (``point_min_free_nm``)."""
+    in the grid's order). ``min_free_length_m``: the least free segment of every point
+    (``point_min_free_m``)."""
     import pandas as pd
 
     if not points:
         raise UserError("sweep: the grid is empty; give --seeds, --buffers or --rates")
     rows = runner.map(sweep_point, [tuple(p) for p in points],
                       shared=(source, float(hours), int(samples), int(max_iterations),
-                              min_free_nm),
+                              min_free_length_m),
                       progress=progress)
     return pd.DataFrame(rows, columns=list(COLUMNS))
 

@@ -38,15 +38,15 @@ def add_robust_arguments(p: argparse.ArgumentParser) -> None:
 
 def min_free_length_m(args: argparse.Namespace) -> float:
     """The least free segment of the solve [m]: ``--min-free-nm`` when given, else
-    ``ROBUST_MIN_FREE_NM`` with ``--buffer`` or ``--target-plos`` and 0 (the paper's)
+    ``ROBUST_MIN_FREE_M`` with ``--buffer`` or ``--target-plos`` and 0 (the paper's)
     without."""
-    from ..resolution.free_length import ROBUST_MIN_FREE_NM
+    from ..resolution.free_length import ROBUST_MIN_FREE_M
     from ..units import nm_to_m
 
     value = getattr(args, "min_free_nm", None)
     if value is None:
         robust = args.buffer is not None or getattr(args, "target_plos", None) is not None
-        value = ROBUST_MIN_FREE_NM if robust else 0.0
+        return ROBUST_MIN_FREE_M if robust else 0.0
     if not (math.isfinite(value) and value >= 0.0):
         raise UserError(f"--min-free-nm: must be a number >= 0 (NM), got {value:g}; give "
                         "e.g. --min-free-nm 1, or 0 for the paper's closure")

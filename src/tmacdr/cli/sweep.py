@@ -76,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
     from ..batch.sweep import SweepSource, grid, run_sweep, write_table
 
     from ..scenario import load_scenario
+    from ..units import nm_to_m
 
     sc = load_scenario(args.scenario)
     if args.out:
@@ -104,7 +105,8 @@ def run(args: argparse.Namespace) -> int:
                   f"worker(s) ({runner.name})", file=sys.stderr, flush=True)
         table = run_sweep(source, points, runner, hours=args.hours, samples=args.samples,
                           max_iterations=args.max_iterations, progress=progress,
-                          min_free_nm=args.min_free_nm)
+                          min_free_length_m=(None if args.min_free_nm is None
+                                             else float(nm_to_m(args.min_free_nm))))
     wall = time.perf_counter() - t0
     with_rate = args.rates is not None
     shown = table if with_rate else table.drop(columns=["rate_per_h"])

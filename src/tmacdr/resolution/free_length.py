@@ -15,12 +15,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import UserError
-from ..units import m_to_nm
+from ..units import m_to_nm, nm_to_m
 from .problem import ResolutionProblem
 from .values import Failed
 
-ROBUST_MIN_FREE_NM = 2.0
-"""The least free segment [NM] of the robust modes (``solve --buffer``/``--target-plos``,
+ROBUST_MIN_FREE_M = float(nm_to_m(2.0))
+"""The least free segment [m], 2 NM, of the robust modes (``solve --buffer``/``--target-plos``,
 a sweep's points with a buffer) when none is given (docs/robustness.md, "A least free
 segment")."""
 PROBE_DRAWS = 64
